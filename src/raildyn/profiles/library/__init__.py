@@ -1,0 +1,1 @@
+"""raildyn.profiles.library"""

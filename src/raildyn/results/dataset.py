@@ -1,0 +1,329 @@
+"""The results of a simulation: an :class:`xarray.Dataset` with names and units.
+
+:class:`Results` wraps a dataset whose variables are those of the catalogue
+:mod:`raildyn.results.variables` (SI units, ``long_name``/``units`` attributes
+on each), with dimension ``time`` (s), a ``distance`` coordinate (m) along
+``time`` and, for per-contact quantities, a ``contact`` dimension
+(``"right"``, ``"left"``).
+
+A run that stopped early (an :class:`raildyn.errors.IntegrationError`) still
+returns its results up to the failure: ``results.partial`` is then ``True`` and
+``results.failure`` holds the time and the cause, which are also written to
+the files as the attributes ``failure_time`` and ``failure_cause``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from raildyn.errors import ParameterError
+from raildyn.results.variables import (
+    CONTACTS,
+    DISTANCE,
+    TIME,
+    VARIABLES,
+    Variable,
+    lookup,
+    required_names,
+)
+
+
+@dataclass(frozen=True)
+class Failure:
+    """Why and when a run stopped before its end.
+
+    Attributes
+    ----------
+    time
+        Simulated time (s) at which the integration failed.
+    cause
+        What went wrong, in words.
+    """
+
+    time: float
+    cause: str
+
+
+def _raildyn_version() -> str:
+    from raildyn import __version__
+
+    return __version__
+
+
+def _as_series(name: str, values: Any, var: Variable, n_time: int) -> np.ndarray:
+    """``values`` as a float array of the shape ``var`` needs, or a ParameterError."""
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(name, type(values).__name__, "must be an array of numbers") from None
+    expected = (n_time, len(CONTACTS)) if var.per_contact else (n_time,)
+    if array.shape != expected:
+        layout = "(time, contact) with contact = right, left" if var.per_contact else "(time,)"
+        raise ParameterError(name, array.shape, f"must have shape {expected}, i.e. {layout}")
+    return array
+
+
+def _cumulative_trapezoid(time: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """Running integral of ``rate`` over ``time`` by the trapezoidal rule, starting at 0."""
+    increments = 0.5 * (rate[1:] + rate[:-1]) * np.diff(time)
+    return np.concatenate(([0.0], np.cumsum(increments)))
+
+
+class Results:
+    """Time histories of one simulation, with names and SI units on every variable.
+
+    Parameters
+    ----------
+    dataset
+        An :class:`xarray.Dataset` laid out as :mod:`raildyn.results.variables`
+        describes (build one with :meth:`from_arrays`).
+
+    Examples
+    --------
+    >>> y = results["wheelset lateral displacement"]      # an xarray.DataArray (m)
+    >>> results.plot("wheelset lateral displacement", x="distance", out="y.png")
+    >>> results.to_netcdf("run.nc"); results.to_csv("run.csv")
+    """
+
+    def __init__(self, dataset: xr.Dataset):
+        if not isinstance(dataset, xr.Dataset):
+            raise ParameterError("dataset", type(dataset).__name__, "must be an xarray.Dataset")
+        if "time" not in dataset.dims:
+            raise ParameterError("dataset", list(dataset.dims), "has no 'time' dimension")
+        self._dataset = dataset
+
+    # ------------------------------------------------------------------ building
+    @classmethod
+    def from_arrays(
+        cls,
+        time: Any,
+        variables: Mapping[str, Any],
+        *,
+        model: str = "",
+        scenario: str = "",
+        attrs: Mapping[str, Any] | None = None,
+        failure: Failure | None = None,
+        strict: bool = True,
+    ) -> Results:
+        """Build results from plain arrays.
+
+        Parameters
+        ----------
+        time
+            Output times (s), strictly increasing, shape ``(n,)``.
+        variables
+            Arrays by short name (or long name) from the catalogue: shape
+            ``(n,)`` or, per contact, ``(n, 2)`` with columns right, left.
+            ``distance`` (m) may be given; if not, it is integrated from
+            ``forward_speed`` by the trapezoidal rule.
+        model, scenario
+            Descriptions stored as dataset attributes.
+        attrs
+            Further attributes (numbers or strings).
+        failure
+            Set when the run stopped early; marks the results as partial.
+        strict
+            If True, every required variable of the catalogue must be given.
+
+        Raises
+        ------
+        ParameterError
+            Naming the variable that is unknown, missing or of the wrong shape,
+            or ``time`` if it is not strictly increasing and finite.
+        """
+        t = np.asarray(time, dtype=float)
+        if t.ndim != 1 or t.size == 0:
+            raise ParameterError("time", t.shape, "must be a non-empty 1-D array")
+        if not np.all(np.isfinite(t)):
+            raise ParameterError("time", "non-finite values", "must be finite")
+        if t.size > 1 and np.any(np.diff(t) <= 0.0):
+            index = int(np.argmax(np.diff(t) <= 0.0)) + 1
+            raise ParameterError(f"time[{index}]", float(t[index]), "must be strictly increasing")
+
+        data: dict[str, np.ndarray] = {}
+        for key, values in variables.items():
+            var = lookup(key)
+            if var is TIME:
+                raise ParameterError(key, "...", "time is the first argument, not a variable")
+            if var.name in data:
+                raise ParameterError(key, "...", f"given twice (as {var.name!r})")
+            data[var.name] = _as_series(key, values, var, t.size)
+
+        if "distance" not in data:
+            if "forward_speed" not in data:
+                raise ParameterError(
+                    "distance", None, "missing: give distance or forward_speed to integrate"
+                )
+            data["distance"] = _cumulative_trapezoid(t, data["forward_speed"])
+        if strict:
+            missing = [n for n in required_names() if n not in data]
+            if missing:
+                raise ParameterError(
+                    ", ".join(missing), None, "required output variable(s) missing"
+                )
+
+        coords = {
+            "time": ("time", t, TIME.attrs()),
+            "distance": ("time", data.pop("distance"), DISTANCE.attrs()),
+            "contact": ("contact", list(CONTACTS), {"long_name": "wheel/rail contact"}),
+        }
+        data_vars = {}
+        for var in VARIABLES:  # catalogue order, so files always list variables alike
+            if var.name in data:
+                data_vars[var.name] = (var.dims, data[var.name], var.attrs())
+        dataset_attrs = {
+            "title": "raildyn simulation results",
+            "model": model,
+            "scenario": scenario,
+            "raildyn_version": _raildyn_version(),
+            "creation_time": datetime.now(UTC).isoformat(timespec="seconds"),
+            "conventions": "CF-1.8; SI units; track frame x forward, y left, z up",
+            **(attrs or {}),
+        }
+        results = cls(xr.Dataset(data_vars, coords=coords, attrs=dataset_attrs))
+        return results.with_failure(failure.time, failure.cause) if failure else results
+
+    def with_failure(self, time: float, cause: str) -> Results:
+        """A copy marked as stopped early at ``time`` (s) because of ``cause``."""
+        dataset = self._dataset.copy()
+        dataset.attrs = {
+            **dataset.attrs,
+            "partial": 1,
+            "failure_time": float(time),
+            "failure_cause": str(cause),
+        }
+        return Results(dataset)
+
+    @classmethod
+    def from_netcdf(cls, path: str | os.PathLike) -> Results:
+        """Read results written by :meth:`to_netcdf`."""
+        with xr.open_dataset(path, engine="netcdf4") as handle:
+            dataset = handle.load()
+        return cls(dataset)
+
+    # ------------------------------------------------------------------ access
+    @property
+    def dataset(self) -> xr.Dataset:
+        """The underlying :class:`xarray.Dataset`."""
+        return self._dataset
+
+    @property
+    def time(self) -> np.ndarray:
+        """Output times (s)."""
+        return self._dataset["time"].values
+
+    @property
+    def distance(self) -> np.ndarray:
+        """Distance travelled (m) at the output times."""
+        return self._dataset["distance"].values
+
+    @property
+    def attrs(self) -> dict[str, Any]:
+        """Dataset attributes (model, scenario, raildyn version, creation time, ...)."""
+        return dict(self._dataset.attrs)
+
+    @property
+    def failure(self) -> Failure | None:
+        """When and why the run stopped early, or ``None`` if it reached its end."""
+        attrs = self._dataset.attrs
+        if "failure_time" not in attrs:
+            return None
+        return Failure(float(attrs["failure_time"]), str(attrs.get("failure_cause", "")))
+
+    @property
+    def partial(self) -> bool:
+        """True if the run stopped before its end (see :attr:`failure`)."""
+        return self.failure is not None
+
+    @property
+    def names(self) -> list[str]:
+        """Long names of the variables present."""
+        return [lookup(str(n)).long_name for n in ("distance", *self._dataset.data_vars)]
+
+    def variable(self, name: str) -> Variable:
+        """Catalogue entry of ``name`` (short or long name), if present in these results."""
+        var = lookup(name)
+        if var.name not in self._dataset.variables:
+            raise ParameterError("variable", name, "not in these results")
+        return var
+
+    def __getitem__(self, name: str) -> xr.DataArray:
+        """The variable called ``name`` (long name such as ``"forward speed"`` or short name)."""
+        return self._dataset[self.variable(name).name]
+
+    def __contains__(self, name: object) -> bool:
+        try:
+            self.variable(str(name))
+        except ParameterError:
+            return False
+        return True
+
+    def __len__(self) -> int:
+        return int(self._dataset.sizes["time"])
+
+    def __repr__(self) -> str:
+        span = f"t = {self.time[0]:.6g} .. {self.time[-1]:.6g} s" if len(self) else "empty"
+        state = f", stopped early at {self.failure.time:.6g} s" if self.partial else ""
+        return f"<Results: {len(self)} output times, {span}, {len(self.names)} variables{state}>"
+
+    def series(self, name: str, contact: str | None = None) -> np.ndarray:
+        """Values of ``name`` as a NumPy array (one contact's if per contact)."""
+        var = self.variable(name)
+        data = self._dataset[var.name]
+        if var.per_contact:
+            if contact not in CONTACTS:
+                raise ParameterError("contact", contact, f"{var.name} needs one of {CONTACTS}")
+            data = data.sel(contact=contact)
+        elif contact is not None:
+            raise ParameterError("contact", contact, f"{var.name} is not a per-contact variable")
+        return np.asarray(data.values)
+
+    # ------------------------------------------------------------------ output
+    def to_netcdf(self, path: str | os.PathLike) -> Path:
+        """Write to a netCDF-4 file, atomically (:func:`raildyn.results.writers.write_netcdf`)."""
+        from raildyn.results.writers import write_netcdf
+
+        return write_netcdf(self._dataset, path)
+
+    def to_csv(self, path: str | os.PathLike) -> Path:
+        """Write a CSV table with units in the headers, atomically."""
+        from raildyn.results.writers import write_csv
+
+        return write_csv(self._dataset, path)
+
+    def save(
+        self, folder: str | os.PathLike, stem: str = "results", formats=("netcdf", "csv")
+    ) -> list[Path]:
+        """Write ``<stem>.nc`` and/or ``<stem>.csv`` into ``folder`` (created if needed)."""
+        writers = {"netcdf": (".nc", self.to_netcdf), "csv": (".csv", self.to_csv)}
+        unknown = [f for f in formats if f not in writers]
+        if unknown:
+            raise ParameterError("formats", unknown, f"must be among {sorted(writers)}")
+        out = Path(folder)
+        out.mkdir(parents=True, exist_ok=True)
+        return [writers[f][1](out / f"{stem}{writers[f][0]}") for f in formats]
+
+    def plot(
+        self,
+        name: str,
+        x: str = "time",
+        out: str | os.PathLike | None = None,
+        contact: str | None = None,
+    ):
+        """Plot one variable against ``x`` = ``"time"`` or ``"distance"``.
+
+        Per-contact variables show both contacts unless ``contact`` is given.
+        Returns the :class:`matplotlib.figure.Figure`; with ``out`` it is also
+        saved there (atomically).
+        """
+        from raildyn.results.plots import plot_variable
+
+        return plot_variable(self, name, x=x, out=out, contact=contact)

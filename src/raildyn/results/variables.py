@@ -1,0 +1,354 @@
+"""The catalogue of output variables: name, long name, unit and meaning of each.
+
+A simulation of the wheelset in a bogie frame returns time histories of the
+variables listed in :data:`VARIABLES`. Every variable has
+
+* a short ``name`` (a Python identifier, the variable's name in the netCDF file
+  and in :class:`xarray.Dataset`), e.g. ``wheelset_lateral_displacement``;
+* a ``long_name`` in words, the name a user types, e.g.
+  ``"wheelset lateral displacement"``;
+* an SI ``unit`` written as UDUNITS/CF understand it (``"m"``, ``"m s-1"``,
+  ``"1"`` for dimensionless);
+* its dimensions: ``("time",)`` or, for quantities of one wheel/rail contact,
+  ``("time", "contact")`` with the contact coordinate ``["right", "left"]``
+  (contact 1 and 2 of the reference case, :class:`raildyn.conventions.Side`).
+
+In CSV files the contact dimension is flattened into columns whose headers
+carry the contact and the unit: ``normal_force_right_N``,
+``normal_force_left_N`` (see :func:`csv_column`).
+
+Sign conventions are those of :mod:`raildyn.conventions`: track frame x forward,
+y left, z up; yaw positive about +z, roll positive about +x; the wheelset's
+rotation angle is positive about +y, which is the sense of rolling forward.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from raildyn.conventions import SIDES
+from raildyn.errors import ParameterError
+
+#: Labels of the contact coordinate, in the order of the contacts (right = 1, left = 2).
+CONTACTS: tuple[str, ...] = tuple(side.label for side in SIDES)
+
+TIME_DIMS: tuple[str, ...] = ("time",)
+CONTACT_DIMS: tuple[str, ...] = ("time", "contact")
+
+# Unit as written in a CSV header: no spaces, no slashes.
+_CSV_UNIT = {
+    "s": "s",
+    "m": "m",
+    "rad": "rad",
+    "m s-1": "m_per_s",
+    "rad s-1": "rad_per_s",
+    "N": "N",
+    "N m": "N_m",
+    "m-1": "per_m",
+    "1": "nondim",
+}
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One output variable of a simulation.
+
+    Attributes
+    ----------
+    name
+        Identifier used in the dataset and the netCDF file.
+    long_name
+        Words a user types to ask for it (``results["forward speed"]``).
+    unit
+        SI unit in UDUNITS notation (``"1"`` = dimensionless).
+    description
+        What exactly it is, including its sign convention.
+    dims
+        ``("time",)`` or ``("time", "contact")``.
+    required
+        Whether every simulation result must contain it (the list of the core
+        issue); optional variables are written when a model provides them.
+    """
+
+    name: str
+    long_name: str
+    unit: str
+    description: str
+    dims: tuple[str, ...] = TIME_DIMS
+    required: bool = True
+
+    @property
+    def per_contact(self) -> bool:
+        """True if the variable has one value per wheel/rail contact."""
+        return "contact" in self.dims
+
+    @property
+    def csv_unit(self) -> str:
+        """The unit as it appears at the end of a CSV column header."""
+        return _CSV_UNIT[self.unit]
+
+    def attrs(self) -> dict[str, str]:
+        """netCDF/CF attributes of the variable."""
+        return {"long_name": self.long_name, "units": self.unit, "description": self.description}
+
+
+def _v(name, long_name, unit, description, dims=TIME_DIMS, required=True) -> Variable:
+    return Variable(name, long_name, unit, description, dims, required)
+
+
+#: The time coordinate (s).
+TIME = _v("time", "time", "s", "Simulated time from the start of the run.")
+
+#: Distance travelled, a coordinate along ``time`` (m).
+DISTANCE = _v(
+    "distance",
+    "distance travelled",
+    "m",
+    "Distance travelled along the track by the wheelset centre since the start of the run.",
+)
+
+VARIABLES: tuple[Variable, ...] = (
+    DISTANCE,
+    _v(
+        "forward_speed",
+        "forward speed",
+        "m s-1",
+        "Speed of the wheelset centre along the track (x).",
+    ),
+    _v(
+        "wheelset_lateral_displacement",
+        "wheelset lateral displacement",
+        "m",
+        "Lateral (y, positive left) position of the wheelset centre relative to the track "
+        "centre line.",
+    ),
+    _v(
+        "wheelset_yaw_angle",
+        "wheelset yaw angle",
+        "rad",
+        "Rotation of the wheelset about the vertical axis (+z), relative to the track.",
+    ),
+    _v(
+        "wheelset_roll_angle",
+        "wheelset roll angle",
+        "rad",
+        "Rotation of the wheelset about the track's longitudinal axis (+x).",
+    ),
+    _v(
+        "wheelset_spin_speed",
+        "wheelset spin speed",
+        "rad s-1",
+        "Angular speed of the wheelset about its axle (+y body axis); positive when rolling "
+        "forward.",
+    ),
+    _v(
+        "wheelset_rotation_angle",
+        "wheelset rotation angle",
+        "rad",
+        "Total angle turned by the wheelset about its axle since the start of the run "
+        "(the time integral of the spin speed; not wrapped).",
+    ),
+    _v(
+        "bogie_frame_lateral_displacement",
+        "bogie frame lateral displacement",
+        "m",
+        "Lateral (y, positive left) position of the bogie frame's centre of mass relative to "
+        "the track centre line.",
+    ),
+    _v(
+        "bogie_frame_yaw_angle",
+        "bogie frame yaw angle",
+        "rad",
+        "Rotation of the bogie frame about the vertical axis (+z).",
+    ),
+    _v(
+        "bogie_frame_roll_angle",
+        "bogie frame roll angle",
+        "rad",
+        "Rotation of the bogie frame about the longitudinal axis (+x).",
+    ),
+    _v(
+        "contact_longitudinal_position",
+        "contact point longitudinal position",
+        "m",
+        "Longitudinal (x) position of the contact point on the rail, relative to the wheelset "
+        "centre (non-zero when the wheelset yaws).",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "contact_lateral_position",
+        "contact point lateral position",
+        "m",
+        "Lateral (y, positive left) position of the contact point in the track frame.",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "contact_vertical_position",
+        "contact point vertical position",
+        "m",
+        "Vertical (z, positive up) position of the contact point in the track frame.",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "wheel_contact_parameter",
+        "wheel surface parameter of the contact point",
+        "m",
+        "Local lateral coordinate u of the contact point on the wheel profile (0 at the tape "
+        "circle, positive towards the field side; raildyn.conventions).",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "rail_contact_parameter",
+        "rail surface parameter of the contact point",
+        "m",
+        "Local lateral coordinate u of the contact point on the rail profile (0 at the head "
+        "centre line, positive towards the field side).",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "normal_force",
+        "normal force",
+        "N",
+        "Normal contact force on the wheel, positive in compression.",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "longitudinal_creep_force",
+        "longitudinal creep force",
+        "N",
+        "Tangential contact force on the wheel along the contact frame's longitudinal axis.",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "lateral_creep_force",
+        "lateral creep force",
+        "N",
+        "Tangential contact force on the wheel along the contact frame's lateral axis "
+        "(in the contact plane).",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "longitudinal_creepage",
+        "longitudinal creepage",
+        "1",
+        "Longitudinal creepage: relative slip velocity of the wheel over the rail divided by "
+        "the forward speed.",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "lateral_creepage",
+        "lateral creepage",
+        "1",
+        "Lateral creepage (in the contact plane), divided by the forward speed.",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "spin_creepage",
+        "spin creepage",
+        "m-1",
+        "Spin creepage: relative angular velocity about the contact normal divided by the "
+        "forward speed.",
+        CONTACT_DIMS,
+    ),
+    _v(
+        "constraint_violation",
+        "constraint violation",
+        "m",
+        "Largest absolute residual of the position-level constraint equations (contact, "
+        "ground and joint constraints) at each output time.",
+    ),
+    # Optional: written when the model provides them.
+    _v(
+        "euler_parameter_norm_violation",
+        "Euler parameter norm violation",
+        "1",
+        "Largest |e^T e - 1| over the bodies' Euler parameters.",
+        required=False,
+    ),
+    _v(
+        "wheelset_vertical_displacement",
+        "wheelset vertical displacement",
+        "m",
+        "Vertical (z) position of the wheelset centre relative to its nominal height.",
+        required=False,
+    ),
+    _v(
+        "bogie_frame_vertical_displacement",
+        "bogie frame vertical displacement",
+        "m",
+        "Vertical (z) position of the bogie frame's centre of mass relative to its nominal height.",
+        required=False,
+    ),
+    _v(
+        "applied_torque",
+        "applied torque",
+        "N m",
+        "Traction (positive) or brake (negative) torque applied to the wheelset about its axle.",
+        required=False,
+    ),
+    _v(
+        "rolling_radius",
+        "rolling radius",
+        "m",
+        "Rolling radius of the wheel at the contact point.",
+        CONTACT_DIMS,
+        required=False,
+    ),
+    _v(
+        "contact_angle",
+        "contact angle",
+        "rad",
+        "Angle of the contact plane to the track plane (positive rising towards the flange).",
+        CONTACT_DIMS,
+        required=False,
+    ),
+    _v(
+        "spin_creep_moment",
+        "spin creep moment",
+        "N m",
+        "Moment on the wheel about the contact normal from the tangential stresses.",
+        CONTACT_DIMS,
+        required=False,
+    ),
+)
+
+_BY_KEY: dict[str, Variable] = {}
+for _var in (TIME, *VARIABLES):
+    for _key in (_var.name, _var.long_name.lower(), _var.long_name.lower().replace(" ", "_")):
+        _BY_KEY[_key] = _var
+
+
+def lookup(name: str) -> Variable:
+    """Return the variable called ``name`` (its short name or its long name, any case).
+
+    Raises
+    ------
+    ParameterError
+        If no variable has that name; the message lists the known long names.
+    """
+    if not isinstance(name, str):
+        raise ParameterError("variable", name, "must be a variable name (str)")
+    key = " ".join(name.strip().lower().split())
+    var = _BY_KEY.get(key) or _BY_KEY.get(key.replace(" ", "_"))
+    if var is None:
+        known = ", ".join(repr(v.long_name) for v in VARIABLES)
+        raise ParameterError("variable", name, f"unknown output variable; known: {known}")
+    return var
+
+
+def required_names() -> tuple[str, ...]:
+    """Short names of the variables every simulation result must contain."""
+    return tuple(v.name for v in VARIABLES if v.required)
+
+
+def csv_column(variable: Variable, contact: str | None = None) -> str:
+    """The CSV column header of ``variable`` (for one ``contact`` if per contact).
+
+    The header is ``<name>_<unit>`` or, per contact, ``<name>_<contact>_<unit>``,
+    e.g. ``wheelset_lateral_displacement_m`` and ``normal_force_right_N``.
+    """
+    if variable.per_contact:
+        if contact not in CONTACTS:
+            raise ParameterError("contact", contact, f"must be one of {CONTACTS}")
+        return f"{variable.name}_{contact}_{variable.csv_unit}"
+    return f"{variable.name}_{variable.csv_unit}"

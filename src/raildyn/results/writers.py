@@ -1,0 +1,152 @@
+"""Atomic writers of results: netCDF and CSV.
+
+A file is never seen half-written: each writer writes a temporary file in the
+destination folder (same file system, so the rename is atomic), flushes and
+``fsync``s it, then ``os.replace``s it onto the destination and ``fsync``s the
+folder so that the rename itself survives a crash (POSIX). If anything fails on
+the way, the temporary file is removed and an existing destination is left as
+it was.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from raildyn.errors import ParameterError
+from raildyn.results.variables import CONTACTS, csv_column, lookup
+
+
+def _fsync_directory(folder: Path) -> None:
+    # Directory fsync makes the rename durable; not supported on every platform.
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success move it onto ``path``.
+
+    The caller writes the whole file to the yielded path (and closes it). On a
+    normal exit the file is ``fsync``-ed and renamed onto ``path`` with
+    :func:`os.replace`; on an exception it is deleted and ``path`` is untouched.
+
+    Raises
+    ------
+    ParameterError
+        If the destination folder does not exist or ``path`` is a folder.
+    """
+    destination = Path(path)
+    folder = destination.parent if str(destination.parent) else Path(".")
+    if not folder.is_dir():
+        raise ParameterError("path", str(path), f"folder {str(folder)!r} does not exist")
+    if destination.is_dir():
+        raise ParameterError("path", str(path), "is a folder, expected a file name")
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{destination.name}.", suffix=".tmp", dir=folder)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as handle:
+            os.fsync(handle.fileno())
+        os.replace(tmp, destination)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        raise
+    _fsync_directory(folder)
+
+
+def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> Path:
+    """Call ``write(temporary_path)`` and move the result onto ``path`` atomically."""
+    with atomic_path(path) as tmp:
+        write(tmp)
+    return Path(path)
+
+
+def _netcdf_ready(dataset: xr.Dataset) -> xr.Dataset:
+    # netCDF attributes must be numbers, strings or arrays of them: drop None,
+    # turn booleans into ints (netCDF has no boolean attribute).
+    clean = dataset.copy()
+    attrs = {}
+    for key, value in dataset.attrs.items():
+        if value is None:
+            continue
+        attrs[key] = int(value) if isinstance(value, bool | np.bool_) else value
+    clean.attrs = attrs
+    return clean
+
+
+def write_netcdf(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``dataset`` to a netCDF-4 file at ``path``, atomically.
+
+    Every variable keeps its ``long_name``, ``units`` and ``description``
+    attributes (CF conventions); the dataset attributes (model, scenario,
+    raildyn version, creation time, failure) are global attributes.
+    """
+
+    def write(tmp: Path) -> None:
+        _netcdf_ready(dataset).to_netcdf(tmp, format="NETCDF4", engine="netcdf4")
+
+    return write_atomically(path, write)
+
+
+def csv_table(dataset: xr.Dataset) -> tuple[list[str], np.ndarray]:
+    """Flatten ``dataset`` into CSV headers and a 2-D array (one row per time).
+
+    Columns: ``time_s``, ``distance_m``, then each data variable in the order
+    of the dataset, per-contact variables as one column per contact
+    (``normal_force_right_N``, ``normal_force_left_N``).
+    """
+    headers = ["time_s"]
+    columns = [np.asarray(dataset["time"].values, dtype=float)]
+    names = ["distance", *(n for n in dataset.data_vars if n != "distance")]
+    for name in names:
+        if name not in dataset:
+            continue
+        var = lookup(name)
+        data = dataset[name]
+        if var.per_contact:
+            for contact in CONTACTS:
+                headers.append(csv_column(var, contact))
+                columns.append(np.asarray(data.sel(contact=contact).values, dtype=float))
+        else:
+            headers.append(csv_column(var))
+            columns.append(np.asarray(data.values, dtype=float))
+    return headers, np.column_stack(columns)
+
+
+def write_csv(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``dataset`` as a CSV table at ``path``, atomically.
+
+    The first lines are comments (``#``) with the dataset attributes, then one
+    header line (names carry the SI unit, see :func:`csv_table`), then one row
+    per output time, numbers in ``repr`` precision (17 significant digits).
+    """
+    headers, table = csv_table(dataset)
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "w", encoding="utf-8", newline="\n") as handle:
+            for key, value in dataset.attrs.items():
+                if value is None:
+                    continue
+                text = " ".join(str(value).split())  # one line per attribute
+                handle.write(f"# {key}: {text}\n")
+            handle.write(",".join(headers) + "\n")
+            np.savetxt(handle, table, delimiter=",", fmt="%.17g")
+
+    return write_atomically(path, write)

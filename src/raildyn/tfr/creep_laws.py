@@ -16,7 +16,6 @@ inertial-frame model use the same code.
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,62 +80,100 @@ class KalkerLinear:
 
 
 class LibraryCreepLaw:
-    """Adapter to a creep model of :mod:`raildyn.contact.creep` (called once per contact).
+    """Adapter to any model of :mod:`raildyn.contact.creep` (its ``forces`` method).
+
+    The model is called once per contact with :class:`raildyn.contact.creepage.Creepage`,
+    :class:`raildyn.contact.normal.ContactEllipse` and
+    :class:`raildyn.contact.normal.Material`; friction is the model's own default
+    if it has one, else the constant coefficient of the TFR parameters.
 
     Parameters
     ----------
-    name
-        Model name as the creep package registers it (``"polach"``, ``"fastsim"``, ...).
-    options
-        Keyword arguments passed to the model (e.g. Polach's ``k_a``, ``k_s``).
+    model
+        A creep model object (e.g. ``raildyn.contact.creep.polach.Polach()``).
     """
 
-    def __init__(self, name: str, **options):
-        self.name = name
-        self.options = options
-        try:
-            creep = importlib.import_module("raildyn.contact.creep")
-        except ModuleNotFoundError as exc:  # pragma: no cover - only while building
-            raise ParameterError("creep", name, "raildyn.contact.creep is not available") from exc
-        get = getattr(creep, "get", None) or getattr(creep, "creep_model", None)
-        if get is None:
-            raise ParameterError(
-                "creep", name, "raildyn.contact.creep has no model registry (get/creep_model)"
+    def __init__(self, model):
+        if not hasattr(model, "forces"):
+            raise ParameterError("creep", model, "must be a creep model with a forces() method")
+        self.model = model
+        self.name = getattr(model, "name", type(model).__name__)
+
+    def __call__(self, contact: ContactState) -> tuple[np.ndarray, np.ndarray]:
+        from raildyn.contact.creepage import Creepage
+        from raildyn.contact.normal import ContactEllipse, Material
+
+        material = Material.from_shear_modulus(contact.shear_modulus, contact.poisson_ratio)
+        friction = None if getattr(self.model, "friction", None) else contact.friction
+        fx = np.empty(2)
+        fy = np.empty(2)
+        for i in range(2):
+            forces = self.model.forces(
+                Creepage(
+                    float(contact.longitudinal[i]),
+                    float(contact.lateral[i]),
+                    float(contact.spin[i]),
+                ),
+                float(contact.normal_force[i]),
+                ContactEllipse(float(contact.semi_axis_a[i]), float(contact.semi_axis_b[i])),
+                material,
+                friction=friction,
+                speed=contact.speed,
             )
-        self._model = get(name, **options) if options else get(name)
+            fx[i], fy[i] = forces.longitudinal, forces.lateral
+        return fx, fy
+
+
+class PolachFast:
+    """Polach's method through the creep package's compiled kernel (constant friction).
+
+    Same numbers as ``LibraryCreepLaw(Polach(k_adhesion, k_slip))`` without the
+    per-call object construction: the hot path of the TFR model.
+
+    Parameters
+    ----------
+    k_adhesion, k_slip
+        Polach 2005 reduction factors (1, 1: the 1999 method of the reference case).
+    """
+
+    name = "polach"
+
+    def __init__(self, k_adhesion: float = 1.0, k_slip: float = 1.0):
+        from raildyn.contact.creep.polach import Polach, polach_contact_kernel
+
+        Polach(k_adhesion, k_slip)  # validates the factors
+        self._kernel = polach_contact_kernel
+        self.k_adhesion = float(k_adhesion)
+        self.k_slip = float(k_slip)
 
     def __call__(self, contact: ContactState) -> tuple[np.ndarray, np.ndarray]:
         fx = np.empty(2)
         fy = np.empty(2)
         for i in range(2):
-            fx[i], fy[i] = _call_library_model(self._model, contact, i)
+            fx[i], fy[i], _ = self._kernel(
+                float(contact.normal_force[i]),
+                float(contact.semi_axis_a[i]),
+                float(contact.semi_axis_b[i]),
+                contact.shear_modulus,
+                contact.poisson_ratio,
+                float(contact.longitudinal[i]),
+                float(contact.lateral[i]),
+                float(contact.spin[i]),
+                contact.friction,
+                1.0,
+                0.0,
+                contact.speed,
+                self.k_adhesion,
+                self.k_slip,
+            )
         return fx, fy
 
 
-def _call_library_model(model, contact: ContactState, i: int) -> tuple[float, float]:
-    """Call one contact of a creep-package model; its interface is adapted here only."""
-    result = model(
-        normal_force=float(contact.normal_force[i]),
-        semi_axis_a=float(contact.semi_axis_a[i]),
-        semi_axis_b=float(contact.semi_axis_b[i]),
-        longitudinal=float(contact.longitudinal[i]),
-        lateral=float(contact.lateral[i]),
-        spin=float(contact.spin[i]),
-        friction=contact.friction,
-        shear_modulus=contact.shear_modulus,
-        poisson_ratio=contact.poisson_ratio,
-        speed=contact.speed,
-    )
-    fx = getattr(result, "longitudinal", None)
-    if fx is None:
-        fx, fy = result[0], result[1]
-    else:
-        fy = result.lateral
-    return float(fx), float(fy)
-
-
-def creep_law(name: str = "kalker_linear", **options):
-    """The creep law called ``name``: ``"kalker_linear"`` here, others from the creep package."""
+def creep_law(name: str = "polach", **options):
+    """The creep law called ``name``: ``"kalker_linear"`` or ``"polach"`` (options: the
+    Polach factors ``k_adhesion``, ``k_slip``)."""
     if name == "kalker_linear":
         return KalkerLinear()
-    return LibraryCreepLaw(name, **options)
+    if name == "polach":
+        return PolachFast(**options)
+    raise ParameterError("creep", name, "must be 'kalker_linear' or 'polach'")

@@ -344,3 +344,111 @@ def conical_table(
         poisson_ratio=poisson_ratio,
         source=f"conical wheelset, lambda = {lam:g}, contact angle {contact_angle:g} rad",
     )
+
+
+def table_from_geometry(
+    track,
+    wheelset,
+    wheel_load: float,
+    shift_limit: float = 0.009,
+    step: float = 0.25e-3,
+    material=None,
+    yaw: float = 0.0,
+) -> ContactTable:
+    """Contact table from the rigid contact geometry of real profiles.
+
+    For each lateral shift on a uniform grid, :meth:`raildyn.contact.geometry.
+    ContactGeometry.sweep` gives the contact points, rolling radii, contact angles,
+    wheelset roll and curvatures; the Hertz ellipse
+    (:func:`raildyn.contact.normal.hertz_contact`) is computed for the normal force
+    ``N = Q / cos(delta)`` of a wheel carrying the static vertical load ``Q``, and
+    Kalker's coefficients (:func:`raildyn.contact.kalker.kalker_coefficients`) for
+    its ratio ``a/b``.
+
+    Parameters
+    ----------
+    track, wheelset
+        :class:`raildyn.contact.layout.Track` and :class:`~raildyn.contact.layout.WheelsetProfiles`.
+    wheel_load
+        Static vertical load per wheel ``Q`` (N).
+    shift_limit
+        The table covers ``[-shift_limit, +shift_limit]`` (m).
+    step
+        Spacing of the table rows (m).
+    material
+        :class:`raildyn.contact.normal.Material` of wheel and rail (steel by default).
+    yaw
+        Wheelset yaw (rad) of the sweep; 0 for the conventional table.
+
+    Returns
+    -------
+    ContactTable
+        ``nominal_radius`` is the mean rolling radius of the centred wheelset (the
+        radius the creepages are measured from).
+
+    Notes
+    -----
+    A jump of the contact point (e.g. onto the flange) makes the quintic
+    interpolant ring; keep ``shift_limit`` on the tread or use a fine ``step``.
+    """
+    from raildyn.contact.geometry import ContactGeometry
+    from raildyn.contact.kalker import kalker_coefficients
+    from raildyn.contact.normal import Material, hertz_contact
+
+    q = require_positive("wheel_load", wheel_load)
+    limit = require_positive("shift_limit", shift_limit)
+    h = require_positive("step", step)
+    material = material or Material()
+    n_half = max(int(np.ceil(limit / h)), 3)
+    shifts = np.linspace(-n_half * h, n_half * h, 2 * n_half + 1)
+    sweep = ContactGeometry(track, wheelset).sweep(shifts, yaw=yaw)
+    n = shifts.size
+    a = np.empty((n, 2))
+    b = np.empty((n, 2))
+    coefficients = np.empty((n, 2, 3))
+    for i in range(n):
+        for side in range(2):
+            angle = sweep.contact_angle[i, side]
+            contact = hertz_contact(
+                q / np.cos(angle),
+                sweep.wheel_curvature_rolling[i, side],
+                sweep.wheel_curvature_lateral[i, side] + sweep.rail_curvature_lateral[i, side],
+                material,
+            )
+            a[i, side] = contact.ellipse.a
+            b[i, side] = contact.ellipse.b
+            coefficients[i, side] = kalker_coefficients(
+                contact.ellipse.a / contact.ellipse.b, material.poisson_ratio
+            )
+    rows = {
+        "rolling_radius_right": sweep.rolling_radius[:, 0],
+        "rolling_radius_left": sweep.rolling_radius[:, 1],
+        "contact_angle_right": sweep.contact_angle[:, 0],
+        "contact_angle_left": sweep.contact_angle[:, 1],
+        "contact_lateral_right": shifts - sweep.contact_y[:, 0],
+        "contact_lateral_left": sweep.contact_y[:, 1] - shifts,
+        "semi_axis_a_right": a[:, 0],
+        "semi_axis_a_left": a[:, 1],
+        "semi_axis_b_right": b[:, 0],
+        "semi_axis_b_left": b[:, 1],
+        "c11_right": coefficients[:, 0, 0],
+        "c11_left": coefficients[:, 1, 0],
+        "c22_right": coefficients[:, 0, 1],
+        "c22_left": coefficients[:, 1, 1],
+        "c23_right": coefficients[:, 0, 2],
+        "c23_left": coefficients[:, 1, 2],
+        "roll": sweep.roll,
+    }
+    centre = n_half
+    r0 = 0.5 * float(sweep.rolling_radius[centre, 0] + sweep.rolling_radius[centre, 1])
+    names = (wheelset.wheel.name, track.rail.name)
+    return ContactTable(
+        lateral_shift=shifts,
+        values=np.array([rows[name] for name in CHANNELS]),
+        nominal_radius=r0,
+        wheel_load=q,
+        shear_modulus=material.shear_modulus,
+        poisson_ratio=material.poisson_ratio,
+        source=f"rigid contact geometry of wheel {names[0]!r} on rail {names[1]!r}, "
+        f"gauge {track.gauge * 1e3:.1f} mm, Q = {q:.0f} N",
+    )

@@ -47,3 +47,30 @@ def test_bad_tables_raise_parameter_errors_naming_the_field():
         ContactTable(y, values[:-1], nominal_radius=0.425, wheel_load=5e4)
     with pytest.raises(ParameterError, match="channel"):
         conical_table(0.05)("no_such_channel", 0.0)
+
+
+def test_table_from_geometry_of_a_coned_wheel_has_its_cone_and_the_reference_contact():
+    from raildyn.contact.layout import Track, WheelsetProfiles
+    from raildyn.profiles.library.generators import conical_wheel, rail_head_from_arcs
+    from raildyn.tfr.tables import table_from_geometry
+
+    track = Track(rail_head_from_arcs(), gauge=1.067, inclination=1 / 20)
+    wheelset = WheelsetProfiles.from_back_to_back(conical_wheel(), 1.0, nominal_radius=0.425)
+    table = table_from_geometry(track, wheelset, 54_936.0, shift_limit=0.002, step=0.5e-3)
+    value, _ = table.evaluate(0.0)
+    index = {name: i for i, name in enumerate(CHANNELS)}
+    # a 1:20 cone on a 1:20 inclined rail touches at the crown: contact angle atan(1/20)
+    assert value[index["contact_angle_left"]] == pytest.approx(np.arctan(1 / 20), abs=1e-3)
+    assert value[index["contact_angle_right"]] == pytest.approx(
+        value[index["contact_angle_left"]], rel=1e-9
+    )
+    # symmetric wheelset, centred: equal radii, no roll
+    assert value[index["rolling_radius_left"]] == pytest.approx(
+        value[index["rolling_radius_right"]], rel=1e-12
+    )
+    assert abs(value[index["roll"]]) < 1e-12
+    # Kalker coefficients are those of the table E.3 for this ellipse at nu = 0.3
+    from raildyn.contact.kalker import kalker_coefficients
+
+    ratio = value[index["semi_axis_a_left"]] / value[index["semi_axis_b_left"]]
+    assert value[index["c11_left"]] == pytest.approx(kalker_coefficients(ratio, 0.3)[0])

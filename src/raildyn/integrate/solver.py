@@ -1,0 +1,344 @@
+"""Time integration of a :class:`~raildyn.multibody.system.MultibodySystem`.
+
+Formulation
+    Index-1 DAE: the augmented system is solved for ``(q_dd, s_dd, lambda)`` at
+    every right-hand-side evaluation, and the ODE ``y' = f(t, y)`` in
+    ``y = [q, s, q_dot, s_dot]`` is integrated by an error-controlled method
+    (scipy's DOP853 / RK45 explicit Runge-Kutta pairs, or the implicit Radau IIA
+    / BDF for stiff runs), stepped one accepted step at a time.
+
+Stabilisation (default ``"projection"``)
+    After each accepted step whose constraint violation exceeds
+    ``projection_tolerance``, the state is projected back: Newton on positions
+    (``C = 0``) then the linear velocity correction (``C_dot = 0``), both
+    minimum-norm (:mod:`raildyn.integrate.projection`). Projection keeps the
+    drift at the tolerance whatever the run length, and it needs no tuning
+    (Baumgarte's ``alpha, beta`` depend on the step and the frequencies of the
+    model, and do not stop the drift of the Euler-parameter norm of a body
+    spinning at 58 rad/s as reliably; see ``docs/multibody.md`` for the
+    measurements). ``"baumgarte"`` uses the system's Baumgarte terms instead,
+    ``"none"`` turns stabilisation off (for comparisons).
+
+Output and events
+    Output at a fixed interval from the dense output of each step (projected
+    onto the manifold), plus the multipliers there. Events as in
+    :func:`scipy.integrate.solve_ivp` (callables with ``terminal`` and
+    ``direction``), located with Brent's method on the dense output.
+
+Failure
+    A step-size collapse, a singular augmented matrix, a non-finite state or a
+    projection that does not converge raises :class:`~raildyn.errors.IntegrationError`
+    naming the time and the cause, with the results up to that time attached.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import BDF, DOP853, RK23, RK45, Radau
+from scipy.optimize import brentq
+
+from raildyn.errors import IntegrationError, ParameterError, RaildynError
+from raildyn.integrate.projection import constraint_violation, project_positions
+
+METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF}
+STABILIZATIONS = ("projection", "baumgarte", "none")
+
+
+@dataclass
+class SimulationResult:
+    """Output of :func:`simulate` (SI units).
+
+    Attributes
+    ----------
+    t
+        Output times (s), shape (n,).
+    y
+        States ``[q, s, q_dot, s_dot]`` at those times, shape (n, 2 (n_q + n_s)).
+    multipliers
+        Lagrange multipliers at those times, shape (n, n_c), grouped by constraint
+        (see :meth:`MultibodySystem.constraint_rows`).
+    events
+        ``[(name, t), ...]`` of the events found.
+    status
+        ``"completed"``, ``"event"`` (stopped by a terminal event) or ``"failed"``.
+    """
+
+    system: object
+    t: np.ndarray
+    y: np.ndarray
+    multipliers: np.ndarray
+    events: list = field(default_factory=list)
+    status: str = "completed"
+    message: str = ""
+    steps: int = 0
+    rejected_steps: int = 0
+    rhs_evaluations: int = 0
+    projections: int = 0
+    max_position_violation: float = 0.0
+    max_velocity_violation: float = 0.0
+    wall_time: float = 0.0
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.y[:, : self.system.n_q]
+
+    @property
+    def s(self) -> np.ndarray:
+        return self.y[:, self.system.n_q : self.system.n_qs]
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self.y[:, self.system.n_qs : self.system.n_qs + self.system.n_q]
+
+    @property
+    def sd(self) -> np.ndarray:
+        return self.y[:, self.system.n_qs + self.system.n_q :]
+
+    def multipliers_of(self, constraint) -> np.ndarray:
+        """Multipliers of one constraint, shape (n, n_equations)."""
+        return self.multipliers[:, self.system.constraint_rows(constraint)]
+
+
+class _Recorder:
+    def __init__(self, system, store_multipliers):
+        self.system = system
+        self.store_multipliers = store_multipliers
+        self.t: list[float] = []
+        self.y: list[np.ndarray] = []
+        self.lam: list[np.ndarray] = []
+
+    def add(self, t, y):
+        self.t.append(float(t))
+        self.y.append(np.array(y, dtype=float))
+        if self.store_multipliers:
+            q, s, qd, sd = self.system.unpack(y)
+            self.lam.append(self.system.solve(t, q, s, qd, sd)[2].copy())
+
+    def arrays(self):
+        ny = 2 * self.system.n_qs
+        y = np.array(self.y).reshape(-1, ny)
+        lam = np.array(self.lam).reshape(len(self.lam), self.system.n_c)
+        return np.array(self.t), y, lam
+
+
+def _validate(method, stabilization, t0, t_end, output_interval, rtol, atol):
+    if method not in METHODS:
+        raise ParameterError("method", method, f"must be one of {sorted(METHODS)}")
+    if stabilization not in STABILIZATIONS:
+        raise ParameterError("stabilization", stabilization, f"must be one of {STABILIZATIONS}")
+    if not np.isfinite(t_end) or t_end <= t0:
+        raise ParameterError("t_end", t_end, f"must be finite and > t0 = {t0}")
+    if output_interval is not None and not output_interval > 0:
+        raise ParameterError("output_interval", output_interval, "must be > 0 (s)")
+    if not rtol > 0:
+        raise ParameterError("rtol", rtol, "must be > 0")
+    if np.any(np.asarray(atol) <= 0):
+        raise ParameterError("atol", atol, "must be > 0")
+
+
+def simulate(
+    system,
+    y0,
+    t_end: float,
+    t0: float = 0.0,
+    method: str = "DOP853",
+    rtol: float = 1e-6,
+    atol=1e-8,
+    max_step: float = np.inf,
+    first_step: float | None = None,
+    output_interval: float | None = None,
+    events=(),
+    stabilization: str = "projection",
+    projection_tolerance: float = 1e-10,
+    store_multipliers: bool = True,
+    max_steps: int = 10_000_000,
+) -> SimulationResult:
+    """Integrate the equations of motion from ``t0`` to ``t_end``.
+
+    Parameters
+    ----------
+    system
+        The :class:`~raildyn.multibody.system.MultibodySystem`.
+    y0
+        Consistent initial state ``[q, s, q_dot, s_dot]`` (see
+        :func:`raildyn.integrate.initial.consistent_initial_state`).
+    t_end, t0
+        End and start times (s).
+    method
+        ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``, ``"Radau"`` or ``"BDF"``.
+    rtol, atol
+        Local error tolerances of the step-size control.
+    max_step, first_step
+        Step-size bounds (s).
+    output_interval
+        Fixed output interval (s); ``None`` outputs every accepted step.
+    events
+        Callables ``g(t, y)`` with ``terminal`` and ``direction`` attributes.
+    stabilization
+        ``"projection"`` (default), ``"baumgarte"`` or ``"none"``.
+    projection_tolerance
+        Violation ``max|C|`` (and ``max|C_dot|``) above which a step is projected.
+    store_multipliers
+        Also compute the multipliers at the output times.
+    max_steps
+        Limit on accepted steps.
+
+    Raises
+    ------
+    IntegrationError
+        With ``time``, ``cause`` and the partial ``results``.
+    """
+    _validate(method, stabilization, t0, t_end, output_interval, rtol, atol)
+    system._ready()
+    if stabilization == "baumgarte" and system.baumgarte is None:
+        raise ParameterError(
+            "stabilization", stabilization, "the system has no baumgarte=(alpha, beta) set"
+        )
+    saved_baumgarte = system.baumgarte
+    if stabilization != "baumgarte":
+        system.baumgarte = None
+    y0 = np.array(y0, dtype=float)
+    if y0.shape != (2 * system.n_qs,):
+        raise ParameterError("y0", y0.shape, f"must have shape ({2 * system.n_qs},)")
+    if not np.all(np.isfinite(y0)):
+        raise ParameterError("y0", "non-finite entries", "must be finite")
+    events = list(events)
+    for k, ev in enumerate(events):
+        if not callable(ev):
+            raise ParameterError(f"events[{k}]", ev, "must be callable")
+    counter = {"rhs": 0}
+
+    def fun(t, y):
+        counter["rhs"] += 1
+        return system.rhs(t, y)
+
+    wall_start = _time.perf_counter()
+    recorder = _Recorder(system, store_multipliers)
+    result_events: list[tuple[str, float]] = []
+    stats = {"steps": 0, "projections": 0, "max_pos": 0.0, "max_vel": 0.0}
+    out_times = None
+    if output_interval is not None:
+        n_out = int(np.floor((t_end - t0) / output_interval + 1e-9))
+        out_times = t0 + output_interval * np.arange(n_out + 1)
+        if out_times[-1] < t_end - 1e-12 * max(1.0, abs(t_end)):
+            out_times = np.append(out_times, t_end)
+    next_out = 0
+
+    def finish(status, message):
+        t_arr, y_arr, lam = recorder.arrays()
+        return SimulationResult(
+            system=system, t=t_arr, y=y_arr, multipliers=lam, events=result_events,
+            status=status, message=message, steps=stats["steps"],
+            rejected_steps=0, rhs_evaluations=counter["rhs"], projections=stats["projections"],
+            max_position_violation=stats["max_pos"], max_velocity_violation=stats["max_vel"],
+            wall_time=_time.perf_counter() - wall_start,
+        )  # fmt: skip
+
+    t_now = t0
+    try:
+        pos, vel = constraint_violation(system, y0, t0)
+        stats["max_pos"], stats["max_vel"] = pos, vel
+        recorder.add(t0, y0)
+        next_out = 1 if out_times is not None else 0
+        system.accept(t0, y0)
+        solver = METHODS[method](
+            fun, t0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step,
+            first_step=first_step,
+        )  # fmt: skip
+        g_old = [ev(t0, y0) for ev in events]
+        while solver.status == "running":
+            message = solver.step()
+            if solver.status == "failed":
+                raise IntegrationError(solver.t, f"step failed: {message}")
+            stats["steps"] += 1
+            if stats["steps"] > max_steps:
+                raise IntegrationError(solver.t, f"more than max_steps = {max_steps} steps")
+            t_old, t_new = solver.t_old, solver.t
+            t_now = t_new
+            y_new = solver.y
+            if not np.all(np.isfinite(y_new)):
+                raise IntegrationError(t_new, "the state became non-finite")
+            dense = solver.dense_output()
+            # events
+            stop_at = None
+            g_new = [ev(t_new, y_new) for ev in events]
+            found = []
+            for k, ev in enumerate(events):
+                a, b = g_old[k], g_new[k]
+                direction = getattr(ev, "direction", 0.0)
+                crossed = (a < 0 <= b and direction >= 0) or (a > 0 >= b and direction <= 0)
+                if crossed and a != b:
+                    root = brentq(
+                        lambda tt, ev=ev, dense=dense: ev(tt, dense(tt)), t_old, t_new, xtol=1e-12
+                    )
+                    found.append((root, k))
+            for root, k in sorted(found):
+                ev = events[k]
+                result_events.append((getattr(ev, "name", f"event {k}"), root))
+                if getattr(ev, "terminal", False):
+                    stop_at = root
+                    break
+            t_limit = t_new if stop_at is None else stop_at
+            # fixed-interval output from the dense output, projected onto C = 0
+            if out_times is not None:
+                while next_out < out_times.size and out_times[next_out] <= t_limit + 1e-12:
+                    t_out = out_times[next_out]
+                    y_out = _project(system, t_out, dense(t_out), projection_tolerance,
+                                     stabilization)  # fmt: skip
+                    recorder.add(t_out, y_out)
+                    next_out += 1
+            if stop_at is not None:
+                y_stop = _project(system, stop_at, dense(stop_at), projection_tolerance,
+                                  stabilization)  # fmt: skip
+                if out_times is None or recorder.t[-1] < stop_at:
+                    recorder.add(stop_at, y_stop)
+                return finish("event", f"terminal event at t = {stop_at:.6g} s")
+            # stabilisation of the accepted state
+            pos, vel = constraint_violation(system, y_new, t_new)
+            stats["max_pos"] = max(stats["max_pos"], pos)
+            stats["max_vel"] = max(stats["max_vel"], vel)
+            if stabilization == "projection" and (
+                pos > projection_tolerance or vel > projection_tolerance
+            ):
+                y_proj = _project(system, t_new, y_new, projection_tolerance, stabilization)
+                _reset_solver_state(solver, fun, t_new, y_proj)
+                stats["projections"] += 1
+                y_new = y_proj
+            system.accept(t_new, y_new)
+            g_old = [ev(t_new, y_new) for ev in events]
+            if out_times is None:
+                recorder.add(t_new, y_new)
+        system.baumgarte = saved_baumgarte
+        return finish("completed", "reached t_end")
+    except IntegrationError as err:
+        err.results = finish("failed", err.cause)
+        raise
+    except (RaildynError, np.linalg.LinAlgError, FloatingPointError, ValueError) as err:
+        cause = f"{type(err).__name__}: {err}"
+        raise IntegrationError(t_now, cause, finish("failed", cause)) from err
+    finally:
+        system.baumgarte = saved_baumgarte
+
+
+def _project(system, t, y, tolerance, stabilization):
+    """Project ``y`` onto ``C = 0`` and ``C_dot = 0`` (only with ``"projection"``)."""
+    if stabilization != "projection":
+        return np.array(y, dtype=float)
+    from raildyn.integrate.projection import project_velocities
+
+    q, s, qd, sd = system.unpack(np.array(y, dtype=float))
+    q, s, _ = project_positions(system, q, s, t, tolerance=tolerance)
+    qd, sd = project_velocities(system, q, s, qd, sd, t)
+    return system.pack(q, s, qd, sd)
+
+
+def _reset_solver_state(solver, fun, t, y):
+    """Put the projected state into a scipy OdeSolver without restarting it."""
+    solver.y = y
+    if hasattr(solver, "f"):
+        solver.f = fun(t, y)
+    if hasattr(solver, "D"):  # BDF keeps y in its difference table
+        solver.D[0] = y

@@ -1,0 +1,168 @@
+"""Compiled assembly of the augmented system for the built-in elements.
+
+One call of :func:`assemble_builtin` writes, into preallocated arrays,
+
+* the body mass blocks ``diag(m I, 4 G_bar^T J_bar G_bar)`` of the augmented
+  matrix ``[[M, 0, C_q^T], [0, 0, C_s^T], [C_q, C_s, 0]]`` (Shabana,
+  *Computational Dynamics*, 3rd ed., eq. 7.118, extended with the surface
+  parameters ``s`` as in Shabana, Zaazaa & Sugiyama, *Railroad Vehicle
+  Dynamics*, 2008, sec. 5.4),
+* the rows (and transposed columns) of the built-in constraints, their
+  ``C``, ``C_t`` and ``Q_d``,
+* the quadratic velocity vector and the built-in forces (gravity, spring-dampers)
+  into the right-hand side.
+
+Elements are packed in tables (type code, body indices with -1 for ground,
+12 float parameters, first row), so the loop runs without Python overhead.
+Constraints and forces without a type code are added afterwards by
+:class:`raildyn.multibody.system.MultibodySystem` in Python.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from raildyn.multibody import constraint_kernels as ck
+from raildyn.multibody.kernels import (
+    body_mass_block,
+    body_quadratic_velocity,
+    point_force_generalized,
+    point_position,
+    point_velocity,
+)
+
+_GRAVITY = 0
+_SPRING_DAMPER = 1
+
+
+@numba.njit(cache=True)
+def spring_damper_local(qi, qdi, qj, qdj, params, j_is_ground):
+    """Generalised forces (7,), (7,) of a linear spring-damper along a fixed axis.
+
+    ``params = [u_i(3), u_j(3), d(3), k, c, L0]``; see
+    :class:`raildyn.multibody.forces.LinearSpringDamper`.
+    """
+    u_i = params[0:3].copy()
+    u_j = params[3:6].copy()
+    d = params[6:9].copy()
+    r_i = point_position(qi, u_i)
+    v_i = point_velocity(qi, qdi, u_i)
+    if j_is_ground:
+        r_j = u_j
+        v_j = np.zeros(3)
+    else:
+        r_j = point_position(qj, u_j)
+        v_j = point_velocity(qj, qdj, u_j)
+    extension = d @ (r_i - r_j) - params[11]
+    rate = d @ (v_i - v_j)
+    force = -(params[9] * extension + params[10] * rate) * d
+    out_i = point_force_generalized(qi[3:7], u_i, force)
+    if j_is_ground:
+        out_j = np.zeros(7)
+    else:
+        out_j = point_force_generalized(qj[3:7], u_j, -force)
+    return out_i, out_j
+
+
+@numba.njit(cache=True)
+def _constraint_blocks(code, qi, qdi, qj, qdj, p, ground, t):
+    if code == ck.EULER_NORM:
+        return ck.euler_norm_blocks(qi, qdi)
+    if code == ck.FIXED_TO_GROUND:
+        return ck.fixed_to_ground_blocks(qi, p[0:3].copy(), p[3:7].copy())
+    if code == ck.ROTATION_LOCK:
+        return ck.rotation_lock_blocks(qi, qdi, p[0:3].copy(), qj, qdj, p[3:6].copy(), ground)
+    if code == ck.SPHERICAL_JOINT:
+        return ck.spherical_joint_blocks(qi, qdi, p[0:3].copy(), qj, qdj, p[3:6].copy(), ground)
+    return ck.prescribed_velocity_blocks(qi, p[0:3].copy(), p[3], p[4], t)
+
+
+@numba.njit(cache=True)
+def assemble_builtin(
+    q,
+    qd,
+    t,
+    masses,
+    inertias,
+    con_codes,
+    con_body_i,
+    con_body_j,
+    con_params,
+    con_rows,
+    frc_codes,
+    frc_body_i,
+    frc_body_j,
+    frc_params,
+    n_qs,
+    aug,
+    rhs,
+    residual,
+    time_derivative,
+):
+    """Fill ``aug``, ``rhs``, ``residual`` and ``time_derivative`` for the built-in elements.
+
+    ``rhs[:n_q]`` is overwritten with ``Q_v + Q_e(built-in)``; ``rhs[n_qs + r]``
+    with the built-in constraints' ``Q_d``. Rows of Python constraints and the
+    ``s`` part of ``rhs`` are left for the caller.
+    """
+    n_bodies = masses.size
+    block = np.empty((7, 7))
+    dummy = np.zeros(7)
+    for b in range(n_bodies):
+        o = 7 * b
+        th = q[o + 3 : o + 7].copy()
+        thd = qd[o + 3 : o + 7].copy()
+        body_mass_block(masses[b], inertias[b], th, block)
+        aug[o : o + 7, o : o + 7] = block
+        rhs[o : o + 3] = 0.0
+        rhs[o + 3 : o + 7] = body_quadratic_velocity(inertias[b], th, thd)
+    for k in range(frc_codes.size):
+        i = frc_body_i[k]
+        oi = 7 * i
+        p = frc_params[k]
+        if frc_codes[k] == _GRAVITY:
+            rhs[oi : oi + 3] += p[0:3]
+        else:
+            j = frc_body_j[k]
+            ground = j < 0
+            oj = 7 * j
+            qj = dummy if ground else q[oj : oj + 7].copy()
+            qdj = dummy if ground else qd[oj : oj + 7].copy()
+            f_i, f_j = spring_damper_local(
+                q[oi : oi + 7].copy(), qd[oi : oi + 7].copy(), qj, qdj, p, ground
+            )
+            rhs[oi : oi + 7] += f_i
+            if not ground:
+                rhs[oj : oj + 7] += f_j
+    for k in range(con_codes.size):
+        i = con_body_i[k]
+        j = con_body_j[k]
+        ground = j < 0
+        oi = 7 * i
+        oj = 7 * j
+        qj = dummy if ground else q[oj : oj + 7].copy()
+        qdj = dummy if ground else qd[oj : oj + 7].copy()
+        c, cq, ct, qdd = _constraint_blocks(
+            con_codes[k],
+            q[oi : oi + 7].copy(),
+            qd[oi : oi + 7].copy(),
+            qj,
+            qdj,
+            con_params[k],
+            ground,
+            t,
+        )
+        r0 = con_rows[k]
+        for a in range(c.size):
+            row = n_qs + r0 + a
+            residual[r0 + a] = c[a]
+            time_derivative[r0 + a] = ct[a]
+            rhs[row] = qdd[a]
+            for col in range(7):
+                aug[row, oi + col] = cq[a, col]
+                aug[oi + col, row] = cq[a, col]
+            if not ground:
+                for col in range(7):
+                    aug[row, oj + col] = cq[a, 7 + col]
+                    aug[oj + col, row] = cq[a, 7 + col]

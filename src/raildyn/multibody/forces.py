@@ -1,0 +1,255 @@
+"""Force elements: generalised forces ``Q_e`` on the bodies from ``(q, q_dot, t)``.
+
+Interface (:class:`ForceElement`)
+    ``bodies`` (in order) and ``generalized_forces(q, qd, t)`` -> ``Q`` (7 n_bodies,)
+    on the local coordinates (concatenated ``[R, theta]`` of its bodies).
+
+A force ``F`` (inertial components) at body point ``u_bar`` and a moment ``M``
+(inertial) give, by virtual work with ``delta r = delta R - 2 A u_bar~ G_bar
+delta theta`` (Shabana, *Computational Dynamics*, 3rd ed., eqs. 7.144-7.146),
+``Q_R = F`` and ``Q_theta = 2 G_bar^T (u_bar x A^T F) + 2 G^T M`` (see
+:func:`point_force_to_generalized`). Components of ``Q_theta`` along ``theta``
+do no work on the unit sphere; the norm constraint's multiplier takes them.
+
+Forces that depend on the system state as a whole or on the Lagrange
+multipliers (creep forces, which need the normal force) are not elements:
+they are hooks of :class:`raildyn.multibody.system.MultibodySystem`.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from raildyn.conventions import GRAVITY
+from raildyn.errors import ParameterError, require_positive
+from raildyn.multibody import kernels
+from raildyn.multibody.bodies import RigidBody
+from raildyn.multibody.constraints import _vector
+
+# Type codes of the compiled force path (raildyn.multibody.assembly).
+GRAVITY_CODE = 0
+SPRING_DAMPER_CODE = 1
+
+
+def point_force_to_generalized(theta, point, force, moment=None) -> np.ndarray:
+    """Generalised force (7,) of an inertial force at a body point, plus a moment.
+
+    Parameters
+    ----------
+    theta
+        Euler parameters of the body (4,).
+    point
+        Application point ``u_bar`` in body axes relative to the centre of mass (m).
+    force
+        Force in inertial components (N).
+    moment
+        Optional pure moment in inertial components (N m).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[F, 2 G_bar^T (u_bar x A^T F) + 2 G^T M]`` (N, and N for the
+        dimensionless Euler parameters), Shabana eqs. 7.144-7.146.
+    """
+    theta = np.asarray(theta, float)
+    out = kernels.point_force_generalized(theta, np.asarray(point, float), np.asarray(force, float))
+    if moment is not None:
+        out[3:7] += kernels.moment_generalized(theta, np.asarray(moment, float))
+    return out
+
+
+class ForceElement(ABC):
+    """Base class of force elements (see the module docstring)."""
+
+    bodies: tuple[RigidBody, ...] = ()
+    name: str = "force"
+    #: Type code of the compiled path, or ``None``.
+    kernel_code: int | None = None
+
+    @abstractmethod
+    def generalized_forces(self, q, qd, t) -> np.ndarray:
+        """Generalised forces (7 n_bodies,) on the local coordinates."""
+
+    def kernel_parameters(self) -> np.ndarray:
+        """Packed float parameters of the compiled path (12,)."""
+        return np.zeros(12)
+
+
+class Gravity(ForceElement):
+    """Weight ``m g`` at the centre of mass of one body (``g`` in m/s^2, inertial).
+
+    Default ``g = (0, 0, -GRAVITY)``, ``GRAVITY`` from :mod:`raildyn.conventions`.
+    """
+
+    kernel_code = GRAVITY_CODE
+
+    def __init__(self, body: RigidBody, acceleration: Sequence[float] | None = None):
+        self.bodies = (body,)
+        self.name = f"{body.name}.gravity"
+        acc = (0.0, 0.0, -GRAVITY) if acceleration is None else acceleration
+        self.acceleration = _vector(f"{self.name}.acceleration", acc, 3)
+
+    def generalized_forces(self, q, qd, t) -> np.ndarray:
+        out = np.zeros(7)
+        out[0:3] = self.bodies[0].mass * self.acceleration
+        return out
+
+    def kernel_parameters(self) -> np.ndarray:
+        p = np.zeros(12)
+        p[0:3] = self.bodies[0].mass * self.acceleration
+        return p
+
+
+def gravity(bodies: Sequence[RigidBody], acceleration=None) -> list[Gravity]:
+    """One :class:`Gravity` element per body."""
+    return [Gravity(b, acceleration) for b in bodies]
+
+
+class LinearSpringDamper(ForceElement):
+    """Linear spring and viscous damper along a fixed inertial (track) axis.
+
+    Between ``point`` of ``body`` and ``other_point`` of ``other`` (or the fixed
+    inertial point ``other_point`` if ``other`` is None). With ``d`` the unit
+    axis, ``delta = d.(r_i - r_j) - L0`` and ``delta_dot = d.(r_i_dot - r_j_dot)``,
+    the force on ``body`` is ``F = -(k delta + c delta_dot) d`` and ``-F`` on
+    ``other`` (a spring per track direction, as the reference case's
+    suspension, thesis Table 4.1).
+
+    Parameters
+    ----------
+    stiffness
+        ``k`` (N/m), >= 0.
+    damping
+        ``c`` (N s/m), >= 0.
+    free_length
+        ``L0`` (m); default: the value of ``d.(r_i - r_j)`` at the bodies'
+        initial coordinates (unstressed there).
+    """
+
+    kernel_code = SPRING_DAMPER_CODE
+
+    def __init__(
+        self,
+        body: RigidBody,
+        point: Sequence[float],
+        other: RigidBody | None,
+        other_point: Sequence[float],
+        axis: Sequence[float],
+        stiffness: float,
+        damping: float = 0.0,
+        free_length: float | None = None,
+        name: str | None = None,
+    ):
+        self.bodies = (body,) if other is None else (body, other)
+        self.name = name or f"{body.name}.spring_damper"
+        self.point = _vector(f"{self.name}.point", point, 3)
+        self.other_point = _vector(f"{self.name}.other_point", other_point, 3)
+        self.axis = _vector(f"{self.name}.axis", axis, 3, unit=True)
+        self.stiffness = require_positive(f"{self.name}.stiffness", stiffness, allow_zero=True)
+        self.damping = require_positive(f"{self.name}.damping", damping, allow_zero=True)
+        if free_length is None:
+            r_i = kernels.point_position(body.initial_coordinates(), self.point)
+            r_j = (
+                self.other_point
+                if other is None
+                else kernels.point_position(other.initial_coordinates(), self.other_point)
+            )
+            free_length = float(self.axis @ (r_i - r_j))
+        self.free_length = float(free_length)
+        if not np.isfinite(self.free_length):
+            raise ParameterError(f"{self.name}.free_length", free_length, "must be finite")
+
+    def generalized_forces(self, q, qd, t) -> np.ndarray:
+        q = np.asarray(q, float)
+        qd = np.asarray(qd, float)
+        return spring_damper_forces(q, qd, self.kernel_parameters(), len(self.bodies) == 1)
+
+    def kernel_parameters(self) -> np.ndarray:
+        p = np.zeros(12)
+        p[0:3] = self.point
+        p[3:6] = self.other_point
+        p[6:9] = self.axis
+        p[9] = self.stiffness
+        p[10] = self.damping
+        p[11] = self.free_length
+        return p
+
+
+def spring_damper_forces(q, qd, params, j_is_ground) -> np.ndarray:
+    """Python front of :func:`raildyn.multibody.assembly.spring_damper_local`."""
+    from raildyn.multibody.assembly import spring_damper_local
+
+    qj = np.zeros(7) if j_is_ground else q[7:14]
+    qdj = np.zeros(7) if j_is_ground else qd[7:14]
+    qi_out, qj_out = spring_damper_local(q[0:7], qd[0:7], qj, qdj, params, j_is_ground)
+    return qi_out if j_is_ground else np.concatenate((qi_out, qj_out))
+
+
+class AxisTorque(ForceElement):
+    """Torque ``T(t)`` (N m) about a body-fixed axis, with its reaction on a second body.
+
+    The moment on ``body`` is ``T(t) A_i a_bar`` (inertial); ``reaction_body``
+    (e.g. the bogie frame carrying the motor or brake) receives ``-T(t) A_i a_bar``.
+    ``Q_theta = 2 G^T M`` for each (Shabana eq. 7.97). Traction positive about
+    the axis, braking negative.
+    """
+
+    def __init__(
+        self,
+        body: RigidBody,
+        axis: Sequence[float],
+        torque: Callable[[float], float] | float,
+        reaction_body: RigidBody | None = None,
+        name: str | None = None,
+    ):
+        self.bodies = (body,) if reaction_body is None else (body, reaction_body)
+        self.name = name or f"{body.name}.axis_torque"
+        self.axis = _vector(f"{self.name}.axis", axis, 3, unit=True)
+        if callable(torque):
+            self.torque = torque
+        else:
+            value = float(torque)
+            if not np.isfinite(value):
+                raise ParameterError(f"{self.name}.torque", torque, "must be finite")
+            self.torque = lambda t, _v=value: _v
+
+    def generalized_forces(self, q, qd, t) -> np.ndarray:
+        value = float(self.torque(t))
+        if not np.isfinite(value):
+            raise ParameterError(f"{self.name}.torque({t})", value, "must be finite")
+        th_i = np.asarray(q[3:7], float)
+        moment = value * (kernels.rotation_h(th_i) @ self.axis)
+        out = np.zeros(7 * len(self.bodies))
+        out[3:7] = kernels.moment_generalized(th_i, moment)
+        if len(self.bodies) == 2:
+            out[10:14] = kernels.moment_generalized(np.asarray(q[10:14], float), -moment)
+        return out
+
+
+class PointForce(ForceElement):
+    """External force ``F(t)`` (N, inertial) at a body point, optional moment ``M(t)`` (N m)."""
+
+    def __init__(
+        self,
+        body: RigidBody,
+        point: Sequence[float],
+        force: Callable[[float], Sequence[float]] | Sequence[float],
+        moment: Callable[[float], Sequence[float]] | Sequence[float] | None = None,
+        name: str | None = None,
+    ):
+        self.bodies = (body,)
+        self.name = name or f"{body.name}.point_force"
+        self.point = _vector(f"{self.name}.point", point, 3)
+        self._force = force if callable(force) else _vector(f"{self.name}.force", force, 3)
+        if moment is None or callable(moment):
+            self._moment = moment
+        else:
+            self._moment = _vector(f"{self.name}.moment", moment, 3)
+
+    def generalized_forces(self, q, qd, t) -> np.ndarray:
+        f = self._force(t) if callable(self._force) else self._force
+        m = self._moment(t) if callable(self._moment) else self._moment
+        return point_force_to_generalized(q[3:7], self.point, f, m)

@@ -1,0 +1,174 @@
+"""Compiled kernels of the multibody core: Euler-parameter algebra and element math.
+
+Every function here is ``@numba.njit(cache=True)`` and works on plain float64
+arrays, so that the same code serves the Python objects (which call these
+functions one element at a time, e.g. in the finite-difference tests) and the
+batched assembly of :mod:`raildyn.multibody.assembly` (which loops over packed
+element tables inside one compiled call).
+
+Rotation matrix in its homogeneous quadratic form
+    ``A(theta) = (e0^2 - e.e) I + 2 e e^T + 2 e0 e~ = G(theta) G_bar(theta)^T``
+    (Shabana, *Computational Dynamics*, 3rd ed., eq. 2.105 and 7.33). On the
+    unit sphere it equals the usual ``(2 e0^2 - 1) I + ...``; off the sphere it
+    stays an exact quadratic form, so the partial derivatives below are the
+    exact derivatives of the function evaluated (central differences in R^4
+    reproduce them) and the second time derivative of ``A u_bar`` has the
+    closed form ``2 A(theta_dot) u_bar + (d(A u_bar)/d theta) theta_ddot``.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def skew3(v: np.ndarray) -> np.ndarray:
+    """Skew-symmetric ``v~`` (3 x 3) with ``v~ w = v x w``."""
+    out = np.zeros((3, 3))
+    out[0, 1] = -v[2]
+    out[0, 2] = v[1]
+    out[1, 0] = v[2]
+    out[1, 2] = -v[0]
+    out[2, 0] = -v[1]
+    out[2, 1] = v[0]
+    return out
+
+
+@numba.njit(cache=True)
+def g_mat(theta: np.ndarray) -> np.ndarray:
+    """``G(theta)`` (3 x 4), ``omega = 2 G theta_dot`` (Shabana eq. 7.35)."""
+    e0, e1, e2, e3 = theta[0], theta[1], theta[2], theta[3]
+    out = np.empty((3, 4))
+    out[0, 0] = -e1
+    out[0, 1] = e0
+    out[0, 2] = -e3
+    out[0, 3] = e2
+    out[1, 0] = -e2
+    out[1, 1] = e3
+    out[1, 2] = e0
+    out[1, 3] = -e1
+    out[2, 0] = -e3
+    out[2, 1] = -e2
+    out[2, 2] = e1
+    out[2, 3] = e0
+    return out
+
+
+@numba.njit(cache=True)
+def g_bar_mat(theta: np.ndarray) -> np.ndarray:
+    """``G_bar(theta)`` (3 x 4), ``omega_bar = 2 G_bar theta_dot`` (Shabana eq. 7.37)."""
+    e0, e1, e2, e3 = theta[0], theta[1], theta[2], theta[3]
+    out = np.empty((3, 4))
+    out[0, 0] = -e1
+    out[0, 1] = e0
+    out[0, 2] = e3
+    out[0, 3] = -e2
+    out[1, 0] = -e2
+    out[1, 1] = -e3
+    out[1, 2] = e0
+    out[1, 3] = e1
+    out[2, 0] = -e3
+    out[2, 1] = e2
+    out[2, 2] = -e1
+    out[2, 3] = e0
+    return out
+
+
+@numba.njit(cache=True)
+def rotation_h(theta: np.ndarray) -> np.ndarray:
+    """``A(theta)`` in the homogeneous quadratic form ``G G_bar^T`` (3 x 3)."""
+    e0 = theta[0]
+    e = theta[1:4]
+    a = (e0 * e0 - (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])) * np.eye(3)
+    a += 2.0 * np.outer(e, e)
+    a += 2.0 * e0 * skew3(e)
+    return a
+
+
+@numba.njit(cache=True)
+def rotated_vector_jacobian(theta: np.ndarray, u_bar: np.ndarray) -> np.ndarray:
+    """Exact ``d(A(theta) u_bar)/d theta`` (3 x 4) of the homogeneous form.
+
+    Column 0: ``2 (e0 u + e x u)``; columns 1-3:
+    ``2 ((e.u) I + e u^T - u e^T - e0 u~)``. Tangent to the unit sphere it
+    equals ``-2 A u_bar~ G_bar`` (Shabana eq. 7.144).
+    """
+    e0 = theta[0]
+    e = theta[1:4].copy()
+    u = u_bar
+    out = np.empty((3, 4))
+    exu = np.cross(e, u)
+    for k in range(3):
+        out[k, 0] = 2.0 * (e0 * u[k] + exu[k])
+    eu = e[0] * u[0] + e[1] * u[1] + e[2] * u[2]
+    su = skew3(u)
+    for r in range(3):
+        for c in range(3):
+            val = e[r] * u[c] - u[r] * e[c] - e0 * su[r, c]
+            if r == c:
+                val += eu
+            out[r, c + 1] = 2.0 * val
+    return out
+
+
+@numba.njit(cache=True)
+def body_mass_block(mass: float, inertia: np.ndarray, theta: np.ndarray, out: np.ndarray):
+    """Write the 7 x 7 mass matrix ``diag(m I, 4 G_bar^T J_bar G_bar)`` into ``out``.
+
+    Shabana eq. 7.82 (``M_theta_theta = 4 G_bar^T J_bar G_bar``; ``J_bar`` in the body frame).
+    """
+    out[:, :] = 0.0
+    for k in range(3):
+        out[k, k] = mass
+    gb = g_bar_mat(theta)
+    out[3:7, 3:7] = 4.0 * (gb.T @ (inertia @ gb))
+
+
+@numba.njit(cache=True)
+def body_quadratic_velocity(inertia: np.ndarray, theta: np.ndarray, theta_dot: np.ndarray):
+    """Quadratic velocity vector of the rotation coordinates (4,).
+
+    ``Q_v_theta = -8 G_bar(theta_dot)^T J_bar G_bar(theta) theta_dot``
+    (Shabana eq. 7.91), i.e. ``-4 G_bar_dot^T J_bar omega_bar``: the gyroscopic term.
+    """
+    gb = g_bar_mat(theta)
+    gbd = g_bar_mat(theta_dot)
+    return -8.0 * (gbd.T @ (inertia @ (gb @ theta_dot)))
+
+
+@numba.njit(cache=True)
+def point_force_generalized(theta: np.ndarray, u_bar: np.ndarray, force: np.ndarray):
+    """Generalised force (7,) of an inertial ``force`` acting at body point ``u_bar``.
+
+    Virtual work ``F . delta r`` with ``delta r = delta R - 2 A u_bar~ G_bar delta theta``
+    (Shabana eq. 7.144) gives ``Q_R = F`` and
+    ``Q_theta = -2 G_bar^T u_bar~^T A^T F = 2 G_bar^T (u_bar x A^T F)``.
+    """
+    out = np.empty(7)
+    out[0:3] = force
+    a = rotation_h(theta)
+    f_bar = a.T @ force
+    out[3:7] = 2.0 * (g_bar_mat(theta).T @ np.cross(u_bar, f_bar))
+    return out
+
+
+@numba.njit(cache=True)
+def moment_generalized(theta: np.ndarray, moment: np.ndarray) -> np.ndarray:
+    """Generalised force (4,) on theta of an inertial moment: ``Q_theta = 2 G^T M``.
+
+    Equivalent to ``2 G_bar^T M_bar`` with ``M_bar = A^T M`` (Shabana eq. 7.97).
+    """
+    return 2.0 * (g_mat(theta).T @ moment)
+
+
+@numba.njit(cache=True)
+def point_velocity(q7: np.ndarray, qd7: np.ndarray, u_bar: np.ndarray) -> np.ndarray:
+    """Inertial velocity of body point ``u_bar``: ``R_dot + (d(A u)/d theta) theta_dot``."""
+    return qd7[0:3] + rotated_vector_jacobian(q7[3:7], u_bar) @ qd7[3:7]
+
+
+@numba.njit(cache=True)
+def point_position(q7: np.ndarray, u_bar: np.ndarray) -> np.ndarray:
+    """Inertial position of body point ``u_bar``: ``R + A u_bar``."""
+    return q7[0:3] + rotation_h(q7[3:7]) @ u_bar

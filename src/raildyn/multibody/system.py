@@ -1,0 +1,454 @@
+"""The multibody system: index bookkeeping, augmented equations, right-hand side.
+
+Coordinates ``q`` (7 per body: ``R`` then ``theta``), surface parameters ``s``
+(massless, grouped by the constraint that owns them), multipliers ``lambda``
+(grouped by constraint). The equations of motion with constraints ``C(q, s, t) = 0``
+(Shabana, *Computational Dynamics*, 3rd ed., eq. 7.118; with surface
+parameters as in Shabana, Zaazaa & Sugiyama, *Railroad Vehicle Dynamics*, 2008,
+sec. 5.4):
+
+    [[M, 0, C_q^T], [0, 0, C_s^T], [C_q, C_s, 0]] [q_dd; s_dd; lambda]
+        = [Q_e + Q_v; Q_s; Q_d]
+
+The matrix is symmetric and, with every body's norm constraint, regular when
+the constraints are independent (``M_theta_theta`` alone is singular along
+``theta``). The constraint force on the coordinates is ``-C_q^T lambda``.
+
+Forces that depend on the multipliers (creep forces need the normal force, a
+multiplier of the contact constraint) are registered with
+:meth:`MultibodySystem.add_state_force` ``(uses_multipliers=True)`` and resolved
+by a fixed-point iteration that reuses the LU factors of the augmented matrix
+(the matrix does not depend on forces, so each iteration costs one
+back-substitution and one force evaluation), or by lagging (``lambda`` of the
+last accepted step). See ``docs/multibody.md`` for the choice.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+
+import numpy as np
+from scipy.linalg import lapack
+
+from raildyn.errors import ConstraintError, ParameterError
+from raildyn.multibody.assembly import assemble_builtin
+from raildyn.multibody.bodies import RigidBody
+from raildyn.multibody.constraints import Constraint, EulerParameterNorm
+from raildyn.multibody.forces import ForceElement
+
+StateForce = Callable[..., tuple[np.ndarray, np.ndarray | None]]
+"""``f(t, q, s, qd, sd, multipliers) -> (Q_q (n_q,), Q_s (n_s,) or None)``."""
+
+COUPLING_MODES = ("fixed_point", "lagged")
+
+
+class MultibodySystem:
+    """Bodies, constraints and forces with their global index bookkeeping.
+
+    Parameters
+    ----------
+    bodies
+        Rigid bodies, in the order of ``q``.
+    constraints
+        Constraint objects. The Euler-parameter norm of every body is added
+        automatically (first rows) unless ``add_norm_constraints=False``.
+    forces
+        Force elements.
+    multiplier_coupling
+        ``"fixed_point"`` (default) or ``"lagged"``, for state forces that use
+        the multipliers.
+    fixed_point_tolerance, fixed_point_iterations
+        Relative change of ``lambda`` to stop at, and the iteration limit.
+    baumgarte
+        Optional ``(alpha, beta)`` (1/s): ``Q_d - 2 alpha C_dot - beta^2 C``
+        (Baumgarte 1972) added to the acceleration equations.
+    """
+
+    def __init__(
+        self,
+        bodies: Sequence[RigidBody],
+        constraints: Iterable[Constraint] = (),
+        forces: Iterable[ForceElement] = (),
+        add_norm_constraints: bool = True,
+        multiplier_coupling: str = "fixed_point",
+        fixed_point_tolerance: float = 1e-10,
+        fixed_point_iterations: int = 20,
+        baumgarte: tuple[float, float] | None = None,
+    ):
+        self.bodies: list[RigidBody] = list(bodies)
+        if len({id(b) for b in self.bodies}) != len(self.bodies):
+            raise ParameterError("bodies", [b.name for b in self.bodies], "a body is listed twice")
+        self.constraints: list[Constraint] = []
+        if add_norm_constraints:
+            self.constraints += [EulerParameterNorm(b) for b in self.bodies]
+        self.constraints += list(constraints)
+        self.forces: list[ForceElement] = list(forces)
+        self.state_forces: list[tuple[StateForce, bool]] = []
+        if multiplier_coupling not in COUPLING_MODES:
+            raise ParameterError(
+                "multiplier_coupling", multiplier_coupling, f"must be one of {COUPLING_MODES}"
+            )
+        self.multiplier_coupling = multiplier_coupling
+        self.fixed_point_tolerance = float(fixed_point_tolerance)
+        self.fixed_point_iterations = int(fixed_point_iterations)
+        if baumgarte is not None:
+            alpha, beta = (float(v) for v in baumgarte)
+            if alpha < 0 or beta < 0:
+                raise ParameterError("baumgarte", baumgarte, "alpha and beta must be >= 0")
+            baumgarte = (alpha, beta)
+        self.baumgarte = baumgarte
+        self.lagged_multipliers: np.ndarray | None = None
+        self.fixed_point_counts = [0, 0]  # [solves, iterations] for diagnostics
+        self._finalized = False
+
+    # ------------------------------------------------------------------ building
+    def add_constraint(self, constraint: Constraint) -> Constraint:
+        self.constraints.append(constraint)
+        self._finalized = False
+        return constraint
+
+    def add_force(self, force: ForceElement) -> ForceElement:
+        self.forces.append(force)
+        self._finalized = False
+        return force
+
+    def add_state_force(self, function: StateForce, uses_multipliers: bool = False):
+        """Register ``f(t, q, s, qd, sd, multipliers) -> (Q_q, Q_s or None)``.
+
+        With ``uses_multipliers`` the multipliers are resolved as set by
+        ``multiplier_coupling``; otherwise ``multipliers`` is ``None``.
+        """
+        if not callable(function):
+            raise ParameterError("state_force", function, "must be callable")
+        self.state_forces.append((function, bool(uses_multipliers)))
+
+    def body_index(self, body: RigidBody) -> int:
+        for k, b in enumerate(self.bodies):
+            if b is body:
+                return k
+        raise ParameterError("body", getattr(body, "name", body), "is not part of this system")
+
+    def finalize(self):
+        """Build index tables and preallocated arrays (called lazily)."""
+        nb = len(self.bodies)
+        self.n_q = 7 * nb
+        s_start = 0
+        row = 0
+        self._surface_slices = {}
+        self._row_slices = {}
+        self._columns = {}
+        for c in self.constraints:
+            idx = []
+            for b in c.bodies:
+                k = self.body_index(b)
+                idx.extend(range(7 * k, 7 * k + 7))
+            ns = int(c.n_surface_parameters)
+            self._surface_slices[id(c)] = slice(s_start, s_start + ns)
+            self._row_slices[id(c)] = slice(row, row + int(c.n_equations))
+            self._columns[id(c)] = np.array(idx, dtype=np.int64)
+            s_start += ns
+            row += int(c.n_equations)
+        self.n_s = s_start
+        self.n_c = row
+        self.n_qs = self.n_q + self.n_s
+        self.n_aug = self.n_qs + self.n_c
+        if len({c.name for c in self.constraints}) != len(self.constraints):
+            names = [c.name for c in self.constraints]
+            dup = sorted({n for n in names if names.count(n) > 1})
+            raise ParameterError("constraint.name", dup, "constraint names must be unique")
+        # compiled tables
+        compiled = [c for c in self.constraints if c.kernel_code is not None]
+        self._python_constraints = [c for c in self.constraints if c.kernel_code is None]
+        self._con_codes = np.array([c.kernel_code for c in compiled], dtype=np.int64)
+        self._con_bi = np.array([self.body_index(c.bodies[0]) for c in compiled], dtype=np.int64)
+        self._con_bj = np.array(
+            [self.body_index(c.bodies[1]) if len(c.bodies) > 1 else -1 for c in compiled],
+            dtype=np.int64,
+        )
+        self._con_params = np.array([c.kernel_parameters() for c in compiled]).reshape(-1, 12)
+        self._con_rows = np.array([self._row_slices[id(c)].start for c in compiled], np.int64)
+        compiled_f = [f for f in self.forces if f.kernel_code is not None]
+        self._python_forces = [f for f in self.forces if f.kernel_code is None]
+        self._frc_codes = np.array([f.kernel_code for f in compiled_f], dtype=np.int64)
+        self._frc_bi = np.array([self.body_index(f.bodies[0]) for f in compiled_f], np.int64)
+        self._frc_bj = np.array(
+            [self.body_index(f.bodies[1]) if len(f.bodies) > 1 else -1 for f in compiled_f],
+            dtype=np.int64,
+        )
+        self._frc_params = np.array([f.kernel_parameters() for f in compiled_f]).reshape(-1, 12)
+        self._force_columns = []
+        for f in self._python_forces:
+            idx = []
+            for b in f.bodies:
+                k = self.body_index(b)
+                idx.extend(range(7 * k, 7 * k + 7))
+            self._force_columns.append(np.array(idx, dtype=np.int64))
+        self._masses = np.array([b.mass for b in self.bodies])
+        self._inertias = np.array([b.inertia for b in self.bodies]).reshape(nb, 3, 3)
+        # preallocated work arrays
+        self._aug = np.zeros((self.n_aug, self.n_aug))
+        self._rhs = np.zeros(self.n_aug)
+        self._residual = np.zeros(self.n_c)
+        self._time_derivative = np.zeros(self.n_c)
+        self._lu = np.zeros((self.n_aug, self.n_aug))
+        self._python_scatter = []
+        for c in self._python_constraints:
+            rows = np.arange(self._row_slices[id(c)].start, self._row_slices[id(c)].stop)
+            ss = self._surface_slices[id(c)]
+            self._python_scatter.append(
+                (c, self._columns[id(c)], np.arange(ss.start, ss.stop), rows)
+            )
+        self._finalized = True
+
+    def _ready(self):
+        if not self._finalized:
+            self.finalize()
+
+    # ------------------------------------------------------------------ bookkeeping
+    def coordinate_slice(self, body: RigidBody) -> slice:
+        """Slice of ``body``'s 7 coordinates in ``q``."""
+        k = self.body_index(body)
+        return slice(7 * k, 7 * k + 7)
+
+    def surface_slice(self, constraint: Constraint) -> slice:
+        """Slice of ``constraint``'s surface parameters in ``s``."""
+        self._ready()
+        return self._surface_slices[id(constraint)]
+
+    def constraint_rows(self, constraint: Constraint) -> slice:
+        """Slice of ``constraint``'s equations in ``C`` and in ``lambda``."""
+        self._ready()
+        return self._row_slices[id(constraint)]
+
+    def multipliers_by_constraint(self, multipliers: np.ndarray) -> dict[str, np.ndarray]:
+        """``{constraint name: its multipliers}``."""
+        self._ready()
+        return {c.name: multipliers[self._row_slices[id(c)]] for c in self.constraints}
+
+    def dof_report(self, q: np.ndarray | None = None, s: np.ndarray | None = None, t=0.0):
+        """Counts of coordinates, surface parameters, constraints, DOF, matrix size.
+
+        With ``q`` (and ``s``) given, ``jacobian_rank`` (numerical rank of
+        ``[C_q, C_s]``) is added, and ``dof`` counts independent constraints.
+        """
+        self._ready()
+        report = {
+            "bodies": len(self.bodies),
+            "coordinates": self.n_q,
+            "surface_parameters": self.n_s,
+            "constraints": self.n_c,
+            "dof": self.n_qs - self.n_c,
+            "augmented_size": self.n_aug,
+        }
+        if q is not None:
+            s = self.initial_state()[1] if s is None else s
+            jac = self.constraint_jacobian(q, s, t)
+            rank = int(np.linalg.matrix_rank(jac))
+            report["jacobian_rank"] = rank
+            report["dof"] = self.n_qs - rank
+        return report
+
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(q0, s0)`` from the bodies' initial coordinates and constraints' parameters."""
+        self._ready()
+        q = np.concatenate([b.initial_coordinates() for b in self.bodies])
+        s = np.zeros(self.n_s)
+        for c in self.constraints:
+            s[self._surface_slices[id(c)]] = c.initial_surface_parameters()
+        return q, s
+
+    def pack(self, q, s, qd, sd) -> np.ndarray:
+        """State vector ``y = [q, s, q_dot, s_dot]`` for the integrator."""
+        return np.concatenate((q, s, qd, sd)).astype(float)
+
+    def unpack(self, y: np.ndarray):
+        """Views ``(q, s, q_dot, s_dot)`` of a state vector."""
+        self._ready()
+        n_q, n_qs = self.n_q, self.n_qs
+        return y[:n_q], y[n_q:n_qs], y[n_qs : n_qs + n_q], y[n_qs + n_q :]
+
+    # ------------------------------------------------------------------ evaluation
+    def assemble(self, t, q, s, qd, sd):
+        """Fill and return the augmented matrix and right side (preallocated arrays).
+
+        The right side holds ``Q_e + Q_v`` (without multiplier-dependent forces),
+        ``Q_s`` and ``Q_d`` (with Baumgarte terms if configured).
+        """
+        self._ready()
+        q = np.ascontiguousarray(q, dtype=float)
+        qd = np.ascontiguousarray(qd, dtype=float)
+        aug, rhs = self._aug, self._rhs
+        rhs[self.n_q : self.n_qs] = 0.0
+        assemble_builtin(
+            q, qd, float(t), self._masses, self._inertias,
+            self._con_codes, self._con_bi, self._con_bj, self._con_params, self._con_rows,
+            self._frc_codes, self._frc_bi, self._frc_bj, self._frc_params,
+            self.n_qs, aug, rhs, self._residual, self._time_derivative,
+        )  # fmt: skip
+        n_q, n_qs = self.n_q, self.n_qs
+        for c, cols, scols, rows in self._python_scatter:
+            c_val, cq, cs, ct, qdd = c.blocks(q[cols], s[scols], qd[cols], sd[scols], t)
+            grows = rows + n_qs
+            aug[np.ix_(grows, cols)] = cq
+            aug[np.ix_(cols, grows)] = np.transpose(cq)
+            if scols.size:
+                aug[np.ix_(grows, scols + n_q)] = cs
+                aug[np.ix_(scols + n_q, grows)] = np.transpose(cs)
+            self._residual[rows] = c_val
+            self._time_derivative[rows] = ct
+            rhs[grows] = qdd
+        for f, cols in zip(self._python_forces, self._force_columns, strict=True):
+            rhs[cols] += f.generalized_forces(q[cols], qd[cols], t)
+        for fn, uses_lambda in self.state_forces:
+            if not uses_lambda:
+                self._add_state_force(rhs, fn(t, q, s, qd, sd, None), fn)
+        if self.baumgarte is not None:
+            alpha, beta = self.baumgarte
+            jac = aug[n_qs:, :n_qs]
+            c_dot = jac[:, :n_q] @ qd + jac[:, n_q:] @ sd + self._time_derivative
+            rhs[n_qs:] -= 2.0 * alpha * c_dot + beta * beta * self._residual
+        return aug, rhs
+
+    def _add_state_force(self, rhs, result, fn):
+        q_force, s_force = result
+        rhs[: self.n_q] += q_force
+        if s_force is not None:
+            rhs[self.n_q : self.n_qs] += s_force
+
+    def _factor(self, t):
+        lu = self._lu
+        np.copyto(lu, self._aug)
+        # The augmented matrix is symmetric: its C-order buffer read in Fortran
+        # order is the same matrix, so LAPACK factors it in place without a copy.
+        lu_f, piv, info = lapack.dgetrf(lu.T, overwrite_a=True)
+        if info > 0:
+            raise ConstraintError(
+                f"augmented matrix singular at t = {t:.6g} s (zero pivot in row "
+                f"{info - 1}: {self.describe_row(info - 1)}); constraints dependent or "
+                "a coordinate unconstrained and massless"
+            )
+        return lu_f, piv
+
+    def describe_row(self, row: int) -> str:
+        """Name of the coordinate, surface parameter or constraint of augmented row ``row``."""
+        self._ready()
+        if row < self.n_q:
+            names = ("x", "y", "z", "e0", "e1", "e2", "e3")
+            return f"{self.bodies[row // 7].name}.{names[row % 7]}"
+        if row < self.n_qs:
+            k = row - self.n_q
+            for c in self.constraints:
+                sl = self._surface_slices[id(c)]
+                if sl.start <= k < sl.stop:
+                    return f"{c.name}.s[{k - sl.start}]"
+        k = row - self.n_qs
+        for c in self.constraints:
+            sl = self._row_slices[id(c)]
+            if sl.start <= k < sl.stop:
+                return f"{c.name}[{k - sl.start}]"
+        return f"row {row}"
+
+    def solve(self, t, q, s, qd, sd):
+        """Accelerations and multipliers ``(q_dd, s_dd, lambda)`` at a state."""
+        self._ready()
+        _, rhs = self.assemble(t, q, s, qd, sd)
+        lu, piv = self._factor(t)
+        lambda_forces = [fn for fn, uses in self.state_forces if uses]
+        if not lambda_forces:
+            x, _ = lapack.dgetrs(lu, piv, rhs)
+        else:
+            x = self._solve_with_multiplier_forces(t, q, s, qd, sd, rhs, lu, piv, lambda_forces)
+        if not np.all(np.isfinite(x)):
+            raise ConstraintError(f"non-finite accelerations at t = {t:.6g} s")
+        n_q, n_qs = self.n_q, self.n_qs
+        return x[:n_q], x[n_q:n_qs], x[n_qs:]
+
+    def _solve_with_multiplier_forces(self, t, q, s, qd, sd, rhs, lu, piv, functions):
+        base = rhs.copy()
+        n_qs = self.n_qs
+        if self.multiplier_coupling == "lagged":
+            lam = self.lagged_multipliers
+            if lam is None:
+                x, _ = lapack.dgetrs(lu, piv, base)
+                lam = x[n_qs:].copy()
+            total = base.copy()
+            for fn in functions:
+                self._add_state_force(total, fn(t, q, s, qd, sd, lam), fn)
+            x, _ = lapack.dgetrs(lu, piv, total)
+            return x
+        lam = self._last_multipliers_guess(lu, piv, base)
+        for iteration in range(1, self.fixed_point_iterations + 1):
+            total = base.copy()
+            for fn in functions:
+                self._add_state_force(total, fn(t, q, s, qd, sd, lam), fn)
+            x, _ = lapack.dgetrs(lu, piv, total)
+            new = x[n_qs:]
+            change = np.max(np.abs(new - lam)) if new.size else 0.0
+            scale = max(np.max(np.abs(new)) if new.size else 0.0, 1e-300)
+            lam = new.copy()
+            if change <= self.fixed_point_tolerance * scale:
+                self.fixed_point_counts[0] += 1
+                self.fixed_point_counts[1] += iteration
+                self._last_lambda = lam
+                return x
+        raise ConstraintError(
+            f"fixed-point iteration on multiplier-dependent forces did not converge in "
+            f"{self.fixed_point_iterations} iterations at t = {t:.6g} s "
+            f"(last relative change {change / scale:.3g})"
+        )
+
+    def _last_multipliers_guess(self, lu, piv, base):
+        guess = getattr(self, "_last_lambda", None)
+        if guess is None or guess.shape != (self.n_c,):
+            x, _ = lapack.dgetrs(lu, piv, base)
+            guess = x[self.n_qs :].copy()
+        return guess
+
+    def accept(self, t, y):
+        """Called by the integrator after an accepted step: stores lagged multipliers."""
+        if any(uses for _, uses in self.state_forces):
+            q, s, qd, sd = self.unpack(y)
+            saved = self.multiplier_coupling
+            self.multiplier_coupling = "fixed_point"
+            try:
+                self.lagged_multipliers = self.solve(t, q, s, qd, sd)[2].copy()
+            finally:
+                self.multiplier_coupling = saved
+
+    def rhs(self, t, y) -> np.ndarray:
+        """``dy/dt`` for ``y = [q, s, q_dot, s_dot]`` (the integrator's ``f(t, y)``)."""
+        q, s, qd, sd = self.unpack(y)
+        qdd, sdd, _ = self.solve(t, q, s, qd, sd)
+        return np.concatenate((qd, sd, qdd, sdd))
+
+    # ------------------------------------------------------------------ constraint views
+    def constraint_residual(self, q, s, t=0.0) -> np.ndarray:
+        """``C(q, s, t)`` (n_c,)."""
+        self.assemble(t, q, s, np.zeros(self.n_q), np.zeros(self.n_s))
+        return self._residual.copy()
+
+    def constraint_jacobian(self, q, s, t=0.0) -> np.ndarray:
+        """``[C_q, C_s]`` (n_c, n_q + n_s)."""
+        self.assemble(t, q, s, np.zeros(self.n_q), np.zeros(self.n_s))
+        return self._aug[self.n_qs :, : self.n_qs].copy()
+
+    def constraint_time_derivative(self, q, s, t=0.0) -> np.ndarray:
+        """``C_t`` (n_c,)."""
+        self.assemble(t, q, s, np.zeros(self.n_q), np.zeros(self.n_s))
+        return self._time_derivative.copy()
+
+    def position_level(self, q, s, t=0.0):
+        """``(C, [C_q, C_s], C_t)`` from one assembly."""
+        self.assemble(t, q, s, np.zeros(self.n_q), np.zeros(self.n_s))
+        return (
+            self._residual.copy(),
+            self._aug[self.n_qs :, : self.n_qs].copy(),
+            self._time_derivative.copy(),
+        )
+
+    def kinetic_energy(self, q, qd) -> float:
+        """Total kinetic energy (J)."""
+        return float(
+            sum(b.kinetic_energy(q[7 * k : 7 * k + 7], qd[7 * k : 7 * k + 7])
+                for k, b in enumerate(self.bodies))
+        )  # fmt: skip

@@ -4,6 +4,10 @@ The inertial-frame contact constraints need profile derivatives up to the
 third to be continuous, so raildyn fits a quintic (k = 5) smoothing spline
 (SciPy's :func:`scipy.interpolate.make_splrep`, Dierckx's FITPACK criterion
 ``sum((w (g(u_i) - f_i))**2) <= s``).
+
+Measured points are checked for kinks and gaps first
+(:mod:`raildyn.profiles.diagnostics`), which are reported as
+:class:`~raildyn.profiles.diagnostics.ProfileWarning` naming the place.
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import make_splrep
 
+from raildyn.profiles.diagnostics import warn_irregularities
 from raildyn.profiles.profile import Profile, ProfileKind, check_points
 
 SPLINE_ORDER = 5
@@ -39,6 +44,7 @@ def fit_profile(
     metadata: dict | None = None,
     smoothing: float | None = None,
     source: str | None = None,
+    check: bool = True,
 ) -> Profile:
     """Fit a quintic smoothing spline and return a :class:`Profile`.
 
@@ -54,15 +60,28 @@ def fit_profile(
         expected residual sum for noise of that size; ``0`` interpolates.
     source
         Name used in error messages (file path), defaults to ``name``.
+    check
+        Warn about kinks and gaps in the points (:func:`warn_irregularities`);
+        the messages are kept in ``metadata["irregularities"]``.
+
+    Raises
+    ------
+    ProfileError
+        Fewer than 10 points, non-finite values, or lateral coordinates that
+        do not increase strictly (names ``source`` and the point).
     """
     lateral = np.asarray(lateral, dtype=float)
     height = np.asarray(height, dtype=float)
     check_points(lateral, height, source or name)
+    sigma = estimate_noise(lateral, height)
     if smoothing is None:
-        sigma = estimate_noise(lateral, height)
         smoothing = lateral.size * sigma**2
-    spline = make_splrep(lateral, height, k=SPLINE_ORDER, s=float(smoothing))
     meta = dict(metadata or {})
+    if check:
+        found = warn_irregularities(lateral, height, source or name, noise=sigma)
+        if found:
+            meta["irregularities"] = found
+    spline = make_splrep(lateral, height, k=SPLINE_ORDER, s=float(smoothing))
     meta.setdefault("smoothing", float(smoothing))
     return Profile(
         name=name,

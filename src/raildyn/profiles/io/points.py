@@ -1,0 +1,131 @@
+"""From numbers read in a file to a :class:`~raildyn.profiles.Profile`.
+
+Readers parse their format into file coordinates (lateral, vertical, file
+units) with the line number of every point, convert them to the internal
+convention (SI, u outwards, f up for rails / radius increase for wheels) and
+hand them to :func:`profile_from_points`, which orders them, cuts the steep
+ends that are not a function f(u) (:func:`raildyn.profiles.transforms.trim_to_function`),
+puts a rail's top at f = 0 and fits the quintic spline.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from raildyn.errors import ProfileError
+from raildyn.profiles.fitting import fit_profile
+from raildyn.profiles.profile import Profile, ProfileKind
+from raildyn.profiles.transforms import RAIL_MAX_DEPTH, trim_to_function
+
+MIN_POINTS = 10
+"""Fewest points a profile file must hold."""
+
+EXTENSION_KIND = {
+    ".whl": ProfileKind.WHEEL,
+    ".prw": ProfileKind.WHEEL,
+    ".ban": ProfileKind.RAIL,
+    ".prr": ProfileKind.RAIL,
+}
+"""Kind implied by a file extension (MiniProf and SIMPACK practice)."""
+
+
+def parse_number(text: str, source: str, line: int | None, what: str) -> float:
+    """``float(text)`` or a :class:`ProfileError` naming the file, line and text."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise ProfileError(f"{what} {text!r} is not a number", source, line) from None
+    if not np.isfinite(value):
+        raise ProfileError(f"{what} is {text!r}; profile points must be finite", source, line)
+    return value
+
+
+def kind_of(path: Path, kind: ProfileKind | str | None, from_file=None) -> ProfileKind:
+    """The profile kind: given, else from the file's own field, else from the extension."""
+    if kind is not None:
+        try:
+            return ProfileKind(kind)
+        except ValueError:
+            raise ProfileError(f"kind {kind!r} must be 'wheel' or 'rail'", str(path)) from None
+    if from_file is not None:
+        return ProfileKind(from_file)
+    found = EXTENSION_KIND.get(path.suffix.lower())
+    if found is None:
+        raise ProfileError(
+            f"cannot tell a wheel from a rail by the extension {path.suffix!r}; "
+            "pass kind='wheel' or kind='rail'",
+            str(path),
+        )
+    return found
+
+
+def profile_from_points(
+    lateral: np.ndarray,
+    height: np.ndarray,
+    lines: np.ndarray,
+    kind: ProfileKind,
+    source: str,
+    name: str,
+    provenance: str,
+    metadata: dict,
+    smoothing: float | None = None,
+    max_slope: float | None = None,
+    max_depth: float | None = RAIL_MAX_DEPTH,
+) -> Profile:
+    """Order, trim and fit internal-convention points (m) read from ``source``.
+
+    * points listed from the field side to the gauge side are reversed;
+    * the steep ends are cut (:func:`~raildyn.profiles.transforms.trim_to_function`;
+      wheel: flange back and any vertical field-side face; rail: below
+      ``max_depth`` or steeper than ``max_slope``), and ``metadata["trim"]`` says
+      what was cut;
+    * a rail is shifted vertically so that its highest point is at f = 0
+      (nothing is shifted when it already is, so a write-read round trip is exact);
+      a wheel keeps the file's datum.
+
+    Raises
+    ------
+    ProfileError
+        Fewer than :data:`MIN_POINTS` points (before or after trimming) or
+        points out of order, naming ``source`` (and the line).
+    """
+    lateral = np.asarray(lateral, dtype=float)
+    height = np.asarray(height, dtype=float)
+    lines = np.asarray(lines, dtype=int)
+    if lateral.size == 0:
+        raise ProfileError("no profile points found (empty file?)", source)
+    if lateral.size < MIN_POINTS:
+        raise ProfileError(
+            f"a profile needs at least {MIN_POINTS} points, the file has {lateral.size}", source
+        )
+    if lateral[-1] < lateral[0]:
+        lateral, height, lines = lateral[::-1], height[::-1], lines[::-1]
+        metadata = {**metadata, "reversed": True}
+    keep, trim = trim_to_function(
+        lateral, height, kind, source, lines=lines, max_slope=max_slope, max_depth=max_depth
+    )
+    if keep.size < MIN_POINTS:
+        raise ProfileError(
+            f"only {keep.size} points are left after cutting the steep ends "
+            f"(at least {MIN_POINTS} needed)",
+            source,
+        )
+    lateral, height = lateral[keep], height[keep]
+    if kind == ProfileKind.RAIL:
+        top = height.max()
+        if top != 0.0:
+            height = height - top
+            metadata = {**metadata, "top_shift": float(-top)}
+    meta = {**metadata, "trim": trim, "file": source}
+    return fit_profile(
+        lateral,
+        height,
+        kind=kind,
+        name=name,
+        provenance=provenance,
+        metadata=meta,
+        smoothing=smoothing,
+        source=source,
+    )

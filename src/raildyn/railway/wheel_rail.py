@@ -396,9 +396,12 @@ class ContactKinematics:
     rolling_radius
         ``r(u_w) = r0 + f_w(u_w)`` (m).
     contact_angle
+        Angle (rad) of the contact plane to the track's y axis,
+        ``atan2(-sigma n_y, n_z)``: positive when the normal leans towards the track
+        centre, on both sides (as in :mod:`raildyn.contact.geometry`).
+    wheel_profile_angle
         Angle (rad) of the wheel profile at the contact in the wheelset frame,
-        ``atan(-f_w'(u_w))``: positive when the profile normal leans towards the
-        track centre (a tread whose radius grows towards the flange, the flange).
+        ``atan(-f_w'(u_w))`` (the contact angle less the wheelset's roll, sign by side).
     wheel_slope
         ``f_w'(u_w)`` (-).
     wheel_rolling_curvature
@@ -425,6 +428,7 @@ class ContactKinematics:
     rail_angular_velocity: np.ndarray
     rolling_radius: float
     contact_angle: float
+    wheel_profile_angle: float
     wheel_slope: float
     wheel_rolling_curvature: float
     wheel_lateral_curvature: float
@@ -597,7 +601,8 @@ class WheelRailContact:
             wheel_angular_velocity=2.0 * g_matrix(qw[3:7]) @ qwd[3:7],
             rail_angular_velocity=2.0 * g_matrix(qr[3:7]) @ qrd[3:7],
             rolling_radius=float(radius),
-            contact_angle=float(np.arctan(-f1)),
+            contact_angle=float(np.arctan2(-sigma * normal[1], normal[2])),
+            wheel_profile_angle=float(np.arctan(-f1)),
             wheel_slope=float(f1),
             wheel_rolling_curvature=float(1.0 / (np.sqrt(slope) * radius)),
             wheel_lateral_curvature=float(-f2 / slope**1.5),
@@ -728,11 +733,12 @@ def static_contact(
     roll = 0.0
     surface = np.zeros(8)
     for k, contact in enumerate(contacts):
-        # Guess: tape circle on the rail's centre line, directly below the axle.
+        # Guess: tape circle directly below the axle. A pitch p about the axle turns
+        # the body-frame angle phi to phi - p in the track frame, so the bottom is phi = p.
         sigma = contact.sigma
         u_r = contact.wheel.tape_circle_offset + sigma * lateral_shift
         u_r -= contact.rail.placement.lateral_offset
-        surface[4 * k : 4 * k + 4] = (0.0, 0.0, longitudinal_position, u_r)
+        surface[4 * k : 4 * k + 4] = (pitch, 0.0, longitudinal_position, u_r)
     residual = np.empty(10)
     jacobian = np.empty((10, 10))
     for _ in range(max_iterations):

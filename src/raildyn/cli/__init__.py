@@ -26,6 +26,7 @@ COMMAND_MODULES = (
     "raildyn.cli.creep_cmd",
     "raildyn.cli.dynamics_cmd",
     "raildyn.cli.demo_cmd",
+    "raildyn.cli.compare_cmd",
 )
 
 for _name in COMMAND_MODULES:

@@ -150,18 +150,18 @@ def root_locus(model: TFRModel, speeds: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-def critical_speed(
+def stability_boundaries(
     model: TFRModel,
     speed_range: tuple[float, float] = (2.0, 80.0),
     grid: int = 40,
     tolerance: float = 1e-4,
-) -> float | None:
-    """Lowest speed (m/s) at which the largest real part of the eigenvalues crosses zero.
+) -> list[tuple[float, str]]:
+    """Speeds (m/s) where the largest real part of the eigenvalues changes sign.
 
-    Scans ``grid`` speeds in ``speed_range`` for the first sign change of the
-    largest real part, then refines it with Brent's method (bisection safeguarded)
-    to ``tolerance`` (m/s). Returns ``None`` when the model is stable (or unstable)
-    over the whole range.
+    Scans ``grid`` speeds in ``speed_range`` and refines each sign change with
+    Brent's method (a safeguarded bisection) to ``tolerance`` (m/s). Returns
+    ``(speed, "onset")`` where the model becomes unstable with rising speed and
+    ``(speed, "recovery")`` where it becomes stable again.
     """
     lo, hi = (float(s) for s in speed_range)
     require_positive("speed_range[0]", lo)
@@ -169,17 +169,49 @@ def critical_speed(
         raise ParameterError("speed_range", speed_range, "must be (low, high) with high > low")
     speeds = np.linspace(lo, hi, int(grid))
     growth = [largest_real_part(model, v) for v in speeds]
+    found = []
     for k in range(1, len(speeds)):
-        if growth[k - 1] < 0.0 <= growth[k]:
-            return float(
-                brentq(
-                    lambda v: largest_real_part(model, v),
-                    speeds[k - 1],
-                    speeds[k],
-                    xtol=tolerance,
-                )
+        if (growth[k - 1] < 0.0) != (growth[k] < 0.0):
+            v = brentq(
+                lambda v: largest_real_part(model, v), speeds[k - 1], speeds[k], xtol=tolerance
             )
-    return None
+            found.append((float(v), "onset" if growth[k] >= 0.0 else "recovery"))
+    return found
+
+
+def critical_speed(
+    model: TFRModel,
+    speed_range: tuple[float, float] = (2.0, 80.0),
+    grid: int = 40,
+    tolerance: float = 1e-4,
+    persistent: bool = False,
+) -> float | None:
+    """Linear critical speed (m/s): where the largest real part crosses zero upwards.
+
+    Parameters
+    ----------
+    model, speed_range, grid, tolerance
+        See :func:`stability_boundaries`.
+    persistent
+        If False, the lowest onset of instability in the range. If True, the onset
+        above which the model stays unstable up to the end of the range: a wheelset
+        in a free bogie frame can have a narrow, weakly unstable band at low speed
+        where the kinematic frequency meets a frame mode, below the hunting onset.
+
+    Returns
+    -------
+    float or None
+        ``None`` when no onset lies in the range (stable, or unstable throughout).
+    """
+    boundaries = stability_boundaries(model, speed_range, grid, tolerance)
+    onsets = [v for v, kind in boundaries if kind == "onset"]
+    if not onsets:
+        return None
+    if not persistent:
+        return onsets[0]
+    if boundaries[-1][1] != "onset":
+        return None
+    return boundaries[-1][0]
 
 
 def wickens_critical_speed(
@@ -237,6 +269,7 @@ __all__ = [
     "largest_real_part",
     "modes",
     "root_locus",
+    "stability_boundaries",
     "state_matrix",
     "wickens_critical_speed",
 ]

@@ -98,6 +98,8 @@ class Results:
             raise ParameterError("dataset", type(dataset).__name__, "must be an xarray.Dataset")
         if "time" not in dataset.dims:
             raise ParameterError("dataset", list(dataset.dims), "has no 'time' dimension")
+        if "distance" not in dataset.variables:
+            raise ParameterError("dataset", list(dataset.variables), "has no 'distance' (m)")
         self._dataset = dataset
 
     # ------------------------------------------------------------------ building
@@ -246,7 +248,13 @@ class Results:
     @property
     def names(self) -> list[str]:
         """Long names of the variables present."""
-        return [lookup(str(n)).long_name for n in ("distance", *self._dataset.data_vars)]
+        names = []
+        for name in ("distance", *self._dataset.data_vars):
+            try:
+                names.append(lookup(str(name)).long_name)
+            except ParameterError:  # a variable outside the catalogue keeps its own name
+                names.append(str(name))
+        return names
 
     def variable(self, name: str) -> Variable:
         """Catalogue entry of ``name`` (short or long name), if present in these results."""

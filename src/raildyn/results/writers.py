@@ -105,27 +105,34 @@ def write_netcdf(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
     return write_atomically(path, write)
 
 
+def _column_header(name: str, data: xr.DataArray, contact: str | None = None) -> str:
+    """CSV header of a variable: the catalogue's, else ``<name>[_<contact>]_<units attr>``."""
+    try:
+        return csv_column(lookup(name), contact)
+    except ParameterError:
+        unit = str(data.attrs.get("units", "unknown")).replace(" ", "_").replace("/", "_per_")
+        return "_".join(part for part in (name, contact, unit) if part)
+
+
 def csv_table(dataset: xr.Dataset) -> tuple[list[str], np.ndarray]:
     """Flatten ``dataset`` into CSV headers and a 2-D array (one row per time).
 
     Columns: ``time_s``, ``distance_m``, then each data variable in the order
     of the dataset, per-contact variables as one column per contact
-    (``normal_force_right_N``, ``normal_force_left_N``).
+    (``normal_force_right_N``, ``normal_force_left_N``). A variable outside the
+    catalogue gets ``<name>_<units>`` from its ``units`` attribute.
     """
     headers = ["time_s"]
     columns = [np.asarray(dataset["time"].values, dtype=float)]
-    names = ["distance", *(n for n in dataset.data_vars if n != "distance")]
+    names = ["distance", *(str(n) for n in dataset.data_vars if n != "distance")]
     for name in names:
-        if name not in dataset:
-            continue
-        var = lookup(name)
         data = dataset[name]
-        if var.per_contact:
+        if "contact" in data.dims:
             for contact in CONTACTS:
-                headers.append(csv_column(var, contact))
+                headers.append(_column_header(name, data, contact))
                 columns.append(np.asarray(data.sel(contact=contact).values, dtype=float))
         else:
-            headers.append(csv_column(var))
+            headers.append(_column_header(name, data))
             columns.append(np.asarray(data.values, dtype=float))
     return headers, np.column_stack(columns)
 

@@ -249,3 +249,19 @@ def test_overview_figure(results, tmp_path):
 
     figure = plot_overview(results, out=tmp_path / "overview.pdf")
     assert len(figure.axes) == 4 and (tmp_path / "overview.pdf").stat().st_size > 0
+
+
+def test_a_variable_outside_the_catalogue_is_written_with_its_units(results, tmp_path):
+    dataset = results.dataset.assign(
+        wheel_temperature=("time", np.full(len(results), 300.0), {"units": "K"})
+    )
+    extended = Results(dataset)
+    assert "wheel_temperature" in extended.names
+    headers = next(
+        line
+        for line in extended.to_csv(tmp_path / "x.csv").read_text().splitlines()
+        if not line.startswith("#")
+    ).split(",")
+    assert headers[-1] == "wheel_temperature_K"
+    with pytest.raises(ParameterError, match="distance"):
+        Results(xr.Dataset({"a": ("time", [1.0, 2.0])}))

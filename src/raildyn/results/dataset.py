@@ -294,6 +294,31 @@ class Results:
             raise ParameterError("contact", contact, f"{var.name} is not a per-contact variable")
         return np.asarray(data.values)
 
+    # ------------------------------------------------------------------ metrics
+    def oscillation_metrics(
+        self, name: str = "wheelset lateral displacement", equilibrium: float = 0.0
+    ):
+        """Frequency, wavelength, damping, verdict of variable ``name``
+        (:func:`raildyn.results.metrics.oscillation_metrics`, against time and distance)."""
+        from raildyn.results.metrics import oscillation_metrics
+
+        return oscillation_metrics(
+            self.time, self.series(name), self.distance, equilibrium=equilibrium
+        )
+
+    def slip_distance(self, t0: float, t1: float, rolling_radius: float) -> float:
+        """Distance travelled minus rotation times ``rolling_radius`` (m) over ``[t0, t1]`` (s)."""
+        from raildyn.results.metrics import slip_distance
+
+        return slip_distance(
+            self.distance,
+            self.series("wheelset rotation angle"),
+            rolling_radius,
+            t0,
+            t1,
+            time=self.time,
+        )
+
     # ------------------------------------------------------------------ output
     def to_netcdf(self, path: str | os.PathLike) -> Path:
         """Write to a netCDF-4 file, atomically (:func:`raildyn.results.writers.write_netcdf`)."""

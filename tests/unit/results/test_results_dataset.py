@@ -265,3 +265,11 @@ def test_a_variable_outside_the_catalogue_is_written_with_its_units(results, tmp
     assert headers[-1] == "wheel_temperature_K"
     with pytest.raises(ParameterError, match="distance"):
         Results(xr.Dataset({"a": ("time", [1.0, 2.0])}))
+
+
+def test_metrics_from_the_results(results):
+    # synthetic rotation = distance / 0.425: pure rolling, no slip
+    assert results.slip_distance(0.5, 1.5, rolling_radius=0.425) == pytest.approx(0.0, abs=1e-12)
+    summary = results.oscillation_metrics("wheelset lateral displacement")
+    assert summary.frequency == pytest.approx(1.13, rel=1e-4)
+    assert summary.wavelength == pytest.approx(SPEED / 1.13, rel=1e-4)

@@ -79,7 +79,7 @@ def _poisson_interpolation(c0: float, c25: float, c50: float, nu: float) -> floa
 
 @numba.njit(cache=True)
 def kalker_kernel(a_over_b: float, poisson_ratio: float) -> tuple:
-    """``(C11, C22, C23)`` for ``a/b > 0`` and ``0 <= nu < 0.5`` (plain floats, no checks)."""
+    """``(C11, C22, C23)`` for ``a/b > 0`` and ``0 <= nu <= 0.5`` (plain floats, no checks)."""
     nu = poisson_ratio
     if a_over_b <= 1.0:
         case = 0
@@ -139,7 +139,7 @@ def kalker_coefficients(a_over_b: float, poisson_ratio: float = 0.3) -> tuple[fl
     a_over_b
         Ratio of the rolling-direction semi-axis to the lateral one (-), > 0.
     poisson_ratio
-        Poisson's ratio (-), in [0, 0.5).
+        Poisson's ratio (-), in [0, 0.5].
 
     Returns
     -------
@@ -157,8 +157,8 @@ def kalker_coefficients(a_over_b: float, poisson_ratio: float = 0.3) -> tuple[fl
     nu = _number("poisson_ratio", poisson_ratio)
     if ratio <= 0.0:
         raise ParameterError("a_over_b", a_over_b, "must be > 0")
-    if not 0.0 <= nu < 0.5:
-        raise ParameterError("poisson_ratio", poisson_ratio, "must be in [0, 0.5)")
+    if not 0.0 <= nu <= 0.5:
+        raise ParameterError("poisson_ratio", poisson_ratio, "must be in [0, 0.5]")
     c11, c22, c23 = kalker_kernel(ratio, nu)
     return float(c11), float(c22), float(c23)
 

@@ -53,7 +53,7 @@ class Material:
     youngs_modulus
         Young's modulus E (Pa). Default 210 GPa (steel).
     poisson_ratio
-        Poisson's ratio nu (-), in [0, 0.5). Default 0.3.
+        Poisson's ratio nu (-), in [0, 0.5]. Default 0.3.
     """
 
     youngs_modulus: float = 210e9
@@ -64,9 +64,9 @@ class Material:
         nu = _finite("material.poisson_ratio", self.poisson_ratio)
         if e <= 0.0:
             raise ParameterError("material.youngs_modulus", self.youngs_modulus, "must be > 0 Pa")
-        if not 0.0 <= nu < 0.5:
+        if not 0.0 <= nu <= 0.5:
             raise ParameterError(
-                "material.poisson_ratio", self.poisson_ratio, "must be in [0, 0.5)"
+                "material.poisson_ratio", self.poisson_ratio, "must be in [0, 0.5]"
             )
 
     @classmethod

@@ -66,6 +66,8 @@ class KalkerLinear:
         when ``limit_to_friction`` is set (slip velocity ``speed * |xi|``).
         """
         force = check_inputs(creepage, normal_force, ellipse, material)
+        if friction is not None:
+            as_friction(friction, None)  # validates the coefficient even when unused
         if force == 0.0:
             return ZERO_FORCES
         g = material.shear_modulus

@@ -1,10 +1,12 @@
 """Oscillation metrics on synthetic signals of known frequency, damping, growth and phase.
 
 Tolerances come from the discretisation (sample interval h), not from trial:
-* a zero crossing located by linear interpolation is off by at most
-  h^2/8 |y''/y'|; for y = A exp(-a t) sin(w t + p) the ratio |y''/y'| at a zero is
-  exactly 2a, so each crossing is within h^2 a / 4 and a frequency from crossings
-  spanning a time S is within f (2 h^2 a / 4) / S;
+* a zero crossing located by linear interpolation between samples h apart is off
+  by at most h^2/8 max|y''| / |y'| over that step; for y = A exp(-a t) sin(w t + p),
+  y'' = A exp(-a t) ((a^2 - w^2) sin - 2 a w cos) and |sin| <= w h within a step of
+  the zero, |y'| ~ A exp(-a t) w, so each crossing is within h^2/8 (2 a + (w^2 + a^2) h)
+  (x 1.1 for the variation of y' and of the envelope over one step), and a
+  frequency from crossings spanning a time S is within twice that times f / S;
 * a peak refined by the parabola through three samples errs, relative to its
   value, by at most (w h)^4 (the quartic Taylor term of the sampled cosine near
   its vertex, with margin), so a least-squares envelope slope over peaks spanning
@@ -14,6 +16,8 @@ Tolerances come from the discretisation (sample interval h), not from trial:
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from raildyn.errors import ParameterError
 from raildyn.results import metrics
@@ -30,8 +34,10 @@ def damped_sine(frequency, zeta, amplitude=0.005, phase=0.3, t=T):
     return amplitude * np.exp(-zeta * wn * t) * np.sin(wd * t + phase), zeta * wn, wd
 
 
-def crossing_frequency_tolerance(frequency, decay_rate, span):
-    return frequency * 2.0 * H**2 * max(decay_rate, 1e-12) / 4.0 / span
+def crossing_frequency_tolerance(frequency, decay_rate, span, omega=None):
+    omega = 2.0 * np.pi * frequency if omega is None else omega
+    per_crossing = 1.1 * H**2 / 8.0 * (2.0 * decay_rate + (omega**2 + decay_rate**2) * H)
+    return frequency * 2.0 * per_crossing / span
 
 
 def envelope_tolerance(omega, span):
@@ -99,10 +105,10 @@ def test_wavelength_is_speed_over_frequency():
     y, decay, _ = damped_sine(frequency, 0.08)
     distance = speed * T
     expected = speed / frequency
-    crossings = metrics.zero_crossings(distance, y)
-    tolerance = (
-        expected * 2.0 * (speed * H) ** 2 * (decay / speed) / 4.0 / (crossings[-1] - crossings[0])
-    )
+    # s = V t: the crossings in distance are V times those in time, same relative error
+    crossings = metrics.zero_crossings(T, y)
+    relative = crossing_frequency_tolerance(frequency, decay, crossings[-1] - crossings[0])
+    tolerance = expected * relative / frequency
     assert metrics.wavelength(distance, y) == pytest.approx(expected, abs=tolerance)
     # Spatially periodic signal on an accelerating wheelset: y = sin(2 pi s / L).
     s = 10.0 * T + 0.5 * 1.0 * T**2
@@ -308,3 +314,23 @@ def test_slip_distance_rejects_bad_intervals():
         metrics.slip_distance(t, t, 0.425, 5.0, 4.0, time=t)
     with pytest.raises(ParameterError, match="rolling_radius"):
         metrics.slip_distance(t, t, -0.425, 1.0, 4.0, time=t)
+
+
+# ------------------------------------------------------------------ property
+@settings(max_examples=40, deadline=None)
+@given(
+    frequency=st.floats(0.5, 2.5),
+    zeta=st.floats(0.0, 0.15),
+    phase=st.floats(-np.pi, np.pi),
+    amplitude=st.floats(1e-4, 1e-2),
+)
+def test_any_damped_sine_is_measured_within_the_sampling_bounds(frequency, zeta, phase, amplitude):
+    y, decay, wd = damped_sine(frequency, zeta, amplitude=amplitude, phase=phase)
+    crossings = metrics.zero_crossings(T, y)
+    span = crossings[-1] - crossings[0]
+    assert metrics.dominant_frequency(T, y) == pytest.approx(
+        frequency, abs=crossing_frequency_tolerance(frequency, decay, span)
+    )
+    peaks = metrics.oscillation_peaks(T, y)
+    tol = envelope_tolerance(wd, peaks.times[-1] - peaks.times[0])
+    assert metrics.growth_rate(T, y) == pytest.approx(-decay, abs=tol)

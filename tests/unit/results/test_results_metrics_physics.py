@@ -60,11 +60,14 @@ def test_damped_oscillator_from_its_ode(mass, stiffness, damping):
     fd = wn * np.sqrt(1 - zeta**2) / (2 * np.pi)
     h = 0.005
     # tolerances from the sampling (module docstring of test_results_metrics): crossing error
-    # h^2 a / 4 per crossing, peak error (w h)^4 relative
+    # 1.1 h^2/8 (2a + (w^2 + a^2) h), peak error (w h)^4 relative; plus the integration
+    # error of solve_ivp at rtol = 1e-10
     a = zeta * wn
+    wd = 2 * np.pi * fd
     crossings = metrics.zero_crossings(t, x)
+    span = crossings[-1] - crossings[0]
     assert metrics.dominant_frequency(t, x) == pytest.approx(
-        fd, abs=fd * h**2 * a / 2 / (crossings[-1] - crossings[0]) + 1e-9
+        fd, abs=fd * 2 * 1.1 * h**2 / 8 * (2 * a + (wd**2 + a**2) * h) / span + 1e-10 * fd
     )
     assert metrics.damping_ratio(t, x) == pytest.approx(zeta, rel=4 * (2 * np.pi * fd * h) ** 4)
     assert metrics.growth_rate(t, x) == pytest.approx(-a, rel=4 * (2 * np.pi * fd * h) ** 4)

@@ -340,5 +340,5 @@ def _reset_solver_state(solver, fun, t, y):
     solver.y = y
     if hasattr(solver, "f"):
         solver.f = fun(t, y)
-    if hasattr(solver, "D"):  # BDF keeps y in its difference table
+    if isinstance(solver, BDF):  # BDF keeps y in its difference table
         solver.D[0] = y

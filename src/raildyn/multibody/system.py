@@ -377,24 +377,44 @@ class MultibodySystem:
             x, _ = lapack.dgetrs(lu, piv, total)
             return x
         lam = self._last_multipliers_guess(lu, piv, base)
+        # Anderson acceleration (Walker & Ni, SIAM J. Numer. Anal. 49, 2011) of the
+        # map lambda -> lambda(forces(lambda)), memory 3: plain iteration contracts
+        # only by the coupling factor (slow when forces depend strongly on lambda);
+        # Anderson reaches the fixed point of a linear coupling in a few steps.
+        d_res: list[np.ndarray] = []
+        d_map: list[np.ndarray] = []
+        prev_res = prev_map = None
+        change = scale = 0.0
         for iteration in range(1, self.fixed_point_iterations + 1):
             total = base.copy()
             for fn in functions:
                 self._add_state_force(total, fn(t, q, s, qd, sd, lam), fn)
             x, _ = lapack.dgetrs(lu, piv, total)
-            new = x[n_qs:]
-            change = np.max(np.abs(new - lam)) if new.size else 0.0
-            scale = max(np.max(np.abs(new)) if new.size else 0.0, 1e-300)
-            lam = new.copy()
+            mapped = x[n_qs:].copy()
+            residual = mapped - lam
+            change = float(np.max(np.abs(residual))) if residual.size else 0.0
+            scale = max(float(np.max(np.abs(mapped))) if mapped.size else 0.0, 1e-300)
             if change <= self.fixed_point_tolerance * scale:
                 self.fixed_point_counts[0] += 1
                 self.fixed_point_counts[1] += iteration
-                self._last_lambda = lam
+                self._last_lambda = mapped
                 return x
+            if prev_res is not None:
+                d_res.append(residual - prev_res)
+                d_map.append(mapped - prev_map)
+                if len(d_res) > 3:
+                    d_res.pop(0)
+                    d_map.pop(0)
+            prev_res, prev_map = residual, mapped
+            if d_res:
+                gamma = np.linalg.lstsq(np.array(d_res).T, residual, rcond=None)[0]
+                lam = mapped - np.array(d_map).T @ gamma
+            else:
+                lam = mapped
         raise ConstraintError(
             f"fixed-point iteration on multiplier-dependent forces did not converge in "
             f"{self.fixed_point_iterations} iterations at t = {t:.6g} s "
-            f"(last relative change {change / scale:.3g})"
+            f"(last relative change {change / max(scale, 1e-300):.3g})"
         )
 
     def _last_multipliers_guess(self, lu, piv, base):

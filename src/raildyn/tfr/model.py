@@ -154,6 +154,7 @@ class TFRModel:
         state: np.ndarray,
         speed: float,
         track_lateral: float = 0.0,
+        clamp: bool = False,
     ) -> ContactOutput:
         """Creepages and creep forces at both wheels for one state.
 
@@ -165,11 +166,14 @@ class TFRModel:
             Forward speed ``V`` (m/s).
         track_lateral
             Lateral displacement of the track centre line (m) at the wheelset.
+        clamp
+            Extrapolate the table instead of raising outside it (see
+            :meth:`~raildyn.tfr.tables.ContactTable.evaluate`).
         """
         y_w, psi_w = state[0], state[1]
         vy_w, vpsi_w = state[N_DOF], state[N_DOF + 1]
         shift = y_w - track_lateral
-        value, slope = self.table.evaluate(shift)
+        value, slope = self.table.evaluate(shift, clamp)
         r0 = self.table.nominal_radius
         radius = value[[_I["rolling_radius_right"], _I["rolling_radius_left"]]]
         angle = value[[_I["contact_angle_right"], _I["contact_angle_left"]]]
@@ -281,7 +285,7 @@ class TFRModel:
         """Time derivative of ``[q, q', x]`` for :func:`scipy.integrate.solve_ivp`."""
         v = speed(time)
         y_track = 0.0 if track_lateral is None else float(track_lateral(state[DISTANCE]))
-        contact = self.contact(state, v, y_track)
+        contact = self.contact(state, v, y_track, clamp=True)
         forces = self.generalized_forces(contact, state, v)
         acc = forces / np.diag(self.mass_matrix())
         if self.frame_fixed:

@@ -12,8 +12,10 @@ from collections.abc import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from raildyn.errors import ContactError, ParameterError, require_positive
+from raildyn.errors import ParameterError, require_positive
+from raildyn.railway.irregularities import lateral_displacement
 from raildyn.results.dataset import Failure, Results
+from raildyn.tfr.kernels import P_CREEP, channel_rows, kernel_parameters, tfr_rhs_kernel
 from raildyn.tfr.model import DISTANCE, N_DOF, TFRModel
 from raildyn.tfr.speed import as_speed_profile
 from raildyn.tfr.tables import CHANNEL_INDEX
@@ -47,6 +49,37 @@ def track_alignment(disturbance) -> Callable[[float], float] | None:
     if not callable(disturbance):
         raise ParameterError("disturbance", disturbance, "must be callable x -> lateral (m)")
     return lambda x: float(np.asarray(disturbance(x)))
+
+
+def _compiled_alignment(disturbance, alignment) -> Callable[[float], float]:
+    """Track lateral displacement against distance, compiled for irregularity objects."""
+    rows_of = getattr(disturbance, "parameters", None)
+    if disturbance is not None and rows_of is not None:
+        rows = rows_of()
+        return lambda x: lateral_displacement(rows, x)[0]
+    if alignment is not None:
+        return alignment
+    return lambda x: 0.0
+
+
+def _right_hand_side(model: TFRModel, profile, disturbance, alignment):
+    """``f(t, x)`` for solve_ivp: the compiled kernel when the creep law allows it."""
+    parameters = kernel_parameters(model)
+    if parameters[P_CREEP] < 0.0:
+        return lambda t, x: model.rhs(t, x, profile, alignment)
+    breaks, coefficients = model.table.breaks, model.table.coefficients
+    rows = channel_rows()
+    track = _compiled_alignment(disturbance, alignment)
+    constant = profile.constant if profile.is_constant else None
+
+    def rhs(t: float, x: np.ndarray) -> np.ndarray:
+        y_track = track(x[DISTANCE])
+        out = np.empty_like(x)
+        v = constant if constant is not None else profile(t)
+        tfr_rhs_kernel(x, v, y_track, breaks, coefficients, rows, parameters, out)
+        return out
+
+    return rhs
 
 
 def initial_state(
@@ -117,31 +150,38 @@ def simulate_tfr(
     t_eval = np.arange(0.0, t_end + 0.5 * output_step, output_step)
     t_eval = t_eval[t_eval <= t_end]
     failure: Failure | None = None
-    stop: list[tuple[float, str]] = []
+    rhs = _right_hand_side(model, profile, disturbance, alignment)
+    lo, hi = model.table.shift_range
+    track = _compiled_alignment(disturbance, alignment)
 
-    def rhs(t: float, x: np.ndarray) -> np.ndarray:
-        try:
-            return model.rhs(t, x, profile, alignment)
-        except ContactError as exc:
-            stop.append((t, str(exc)))
-            raise
+    def leaves_table(t: float, x: np.ndarray) -> float:
+        shift = x[0] - track(x[DISTANCE])
+        return min(shift - lo, hi - shift)
 
-    try:
-        sol = solve_ivp(
-            rhs, (0.0, t_end), state0, method=method, t_eval=t_eval, rtol=rtol, atol=atol
+    leaves_table.terminal = True
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_end),
+        state0,
+        method=method,
+        t_eval=t_eval,
+        rtol=rtol,
+        atol=atol,
+        events=leaves_table,
+    )
+    times, states = sol.t, sol.y.T
+    if sol.status == 1:
+        t_stop = float(sol.t_events[0][0])
+        x_stop = sol.y_events[0][0]
+        y_stop = float(x_stop[0] - track(x_stop[DISTANCE]))
+        failure = Failure(
+            t_stop,
+            f"the wheelset left the contact table ([{lo * 1e3:.2f}, {hi * 1e3:.2f}] mm) at "
+            f"a shift of {y_stop * 1e3:.2f} mm relative to the track: flange contact beyond "
+            "the table",
         )
-        times, states = sol.t, sol.y.T
-        if not sol.success:
-            failure = Failure(float(times[-1]) if times.size else 0.0, sol.message)
-    except ContactError:
-        # Re-run up to the failure with dense output to keep the partial history.
-        t_fail, cause = stop[-1]
-        keep = t_eval[t_eval < t_fail]
-        sol = solve_ivp(
-            rhs, (0.0, keep[-1]), state0, method=method, t_eval=keep, rtol=rtol, atol=atol
-        )
-        times, states = sol.t, sol.y.T
-        failure = Failure(t_fail, cause)
+    elif not sol.success:
+        failure = Failure(float(times[-1]) if times.size else 0.0, sol.message)
     results = tfr_results(model, times, states, profile, alignment, scenario, failure)
     return results
 

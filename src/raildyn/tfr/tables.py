@@ -197,13 +197,16 @@ class ContactTable:
         except KeyError:
             raise ParameterError("channel", name, f"must be one of {CHANNELS}") from None
 
-    def evaluate(self, lateral_shift: float) -> tuple[np.ndarray, np.ndarray]:
+    def evaluate(self, lateral_shift: float, clamp: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Interpolated channels and their derivatives with respect to ``y`` at one shift.
 
         Parameters
         ----------
         lateral_shift
             Wheelset lateral shift relative to the track (m).
+        clamp
+            Extrapolate the end pieces instead of raising outside the table (for the
+            trial steps of an integrator, which stops on an event at the table's end).
 
         Returns
         -------
@@ -217,7 +220,7 @@ class ContactTable:
         """
         y = float(lateral_shift)
         lo, hi = self.shift_range
-        if not (lo <= y <= hi):
+        if not clamp and not (lo <= y <= hi):
             raise ContactError(
                 f"lateral shift y = {y * 1e3:.3f} mm is outside the contact table "
                 f"[{lo * 1e3:.3f}, {hi * 1e3:.3f}] mm"

@@ -57,14 +57,21 @@ def test_above_the_critical_speed_the_motion_grows(model):
 
 
 def test_speed_samples_and_constant_speed_give_the_same_run(model):
-    constant = simulate_tfr(model, 20.0, 2.0, initial=initial_state(0.002))
+    # The spline through constant samples differs from the constant by an ulp, which
+    # changes the integrator's step choices: compare at a tight integration tolerance.
+    tight = {"rtol": 1e-10, "atol": 1e-13}
+    constant = simulate_tfr(model, 20.0, 2.0, initial=initial_state(0.002), **tight)
     sampled = simulate_tfr(
-        model, (np.array([0.0, 1.0, 2.0]), np.full(3, 20.0)), 2.0, initial=initial_state(0.002)
+        model,
+        (np.array([0.0, 1.0, 2.0]), np.full(3, 20.0)),
+        2.0,
+        initial=initial_state(0.002),
+        **tight,
     )
     np.testing.assert_allclose(
         constant.series("wheelset_lateral_displacement"),
         sampled.series("wheelset_lateral_displacement"),
-        atol=1e-9,
+        atol=1e-11,
     )
     np.testing.assert_allclose(constant.distance[-1], 40.0, rtol=1e-9)
 
@@ -74,3 +81,28 @@ def test_bad_speed_names_the_field(model):
         simulate_tfr(model, -3.0, 1.0)
     with pytest.raises(ParameterError, match="t_end"):
         simulate_tfr(model, 10.0, 0.0)
+
+
+def test_compiled_and_python_right_hand_sides_agree():
+    from raildyn.railway.irregularities import LateralRamp
+    from raildyn.tfr.creep_laws import creep_law
+    from raildyn.tfr.simulate import _right_hand_side, track_alignment
+
+    kink = LateralRamp(0.004, 5.0, 2.0)
+    state = initial_state(0.003, yaw_angle=-0.002, lateral_velocity=0.05, start_distance=5.7)
+    state[2:5] = [0.001, 0.0005, 0.002]
+    state[7:10] = [-0.01, 0.003, 0.02]
+    for law in ("kalker_linear", "polach"):
+        model = TFRModel(conical_table(0.054, contact_angle=0.05), creep=creep_law(law))
+        speed = SpeedProfile(17.0)
+        compiled = _right_hand_side(model, speed, kink, track_alignment(kink))(0.0, state)
+        python = model.rhs(0.0, state, speed, track_alignment(kink))
+        np.testing.assert_allclose(compiled, python, rtol=1e-12, atol=1e-12)
+
+
+def test_leaving_the_table_stops_the_run_with_partial_results(model):
+    results = simulate_tfr(model, 35.0, 20.0, initial=initial_state(0.002))
+    assert results.partial
+    assert "left the contact table" in results.failure.cause
+    assert results.time[-1] <= results.failure.time
+    assert np.abs(results.series("wheelset_lateral_displacement")).max() <= 0.0095

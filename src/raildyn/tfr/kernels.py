@@ -1,0 +1,187 @@
+"""Compiled right-hand side of the TFR model (the hot path of a simulation).
+
+The same equations as :meth:`raildyn.tfr.model.TFRModel.rhs` (see that module
+for the derivation), in one numba function for the two creep laws the TFR model
+uses most: Kalker's linear theory and Polach's method (the creep package's
+compiled :func:`raildyn.contact.creep.polach.polach_contact_kernel`, constant
+friction). A test checks that both paths give the same derivatives.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from raildyn.contact.creep.polach import polach_contact_kernel
+from raildyn.conventions import GRAVITY
+from raildyn.tfr.tables import CHANNEL_INDEX, _evaluate_pieces
+
+KALKER_LINEAR = 0
+POLACH = 1
+
+# Layout of the parameter vector of the kernel.
+(
+    P_MASS_W,
+    P_IYAW_W,
+    P_ISPIN_W,
+    P_MASS_B,
+    P_IYAW_B,
+    P_IROLL_B,
+    P_KX,
+    P_CX,
+    P_KY,
+    P_CY,
+    P_KZ,
+    P_CZ,
+    P_B,
+    P_H,
+    P_R0,
+    P_Q,
+    P_LOAD_SCALE,
+    P_G,
+    P_NU,
+    P_MU,
+    P_KA,
+    P_KS,
+    P_FRAME_FIXED,
+    P_SPIN,
+    P_GRAVITATIONAL,
+    P_GYROSCOPIC,
+    P_CREEP,
+) = range(27)
+N_PARAMETERS = 27
+
+_R = (CHANNEL_INDEX["rolling_radius_right"], CHANNEL_INDEX["rolling_radius_left"])
+_D = (CHANNEL_INDEX["contact_angle_right"], CHANNEL_INDEX["contact_angle_left"])
+_L = (CHANNEL_INDEX["contact_lateral_right"], CHANNEL_INDEX["contact_lateral_left"])
+_A = (CHANNEL_INDEX["semi_axis_a_right"], CHANNEL_INDEX["semi_axis_a_left"])
+_B = (CHANNEL_INDEX["semi_axis_b_right"], CHANNEL_INDEX["semi_axis_b_left"])
+_C11 = (CHANNEL_INDEX["c11_right"], CHANNEL_INDEX["c11_left"])
+_C22 = (CHANNEL_INDEX["c22_right"], CHANNEL_INDEX["c22_left"])
+_C23 = (CHANNEL_INDEX["c23_right"], CHANNEL_INDEX["c23_left"])
+_ROLL = CHANNEL_INDEX["roll"]
+_CHANNEL_ROWS = np.array([_R, _D, _L, _A, _B, _C11, _C22, _C23], dtype=np.int64)
+
+
+def kernel_parameters(model) -> np.ndarray:
+    """The parameter vector of :func:`tfr_rhs_kernel` for a :class:`TFRModel`."""
+    from raildyn.tfr.creep_laws import KalkerLinear, PolachFast
+
+    p = model.parameters
+    s = p.suspension
+    out = np.zeros(N_PARAMETERS)
+    out[P_MASS_W] = p.wheelset.mass
+    out[P_IYAW_W] = p.wheelset.yaw_inertia
+    out[P_ISPIN_W] = p.wheelset.pitch_inertia
+    out[P_MASS_B] = p.bogie_frame.mass
+    out[P_IYAW_B] = p.bogie_frame.yaw_inertia
+    out[P_IROLL_B] = p.bogie_frame.roll_inertia
+    out[P_KX], out[P_CX] = s.longitudinal.stiffness, s.longitudinal.damping
+    out[P_KY], out[P_CY] = s.lateral.stiffness, s.lateral.damping
+    out[P_KZ], out[P_CZ] = s.vertical.stiffness, s.vertical.damping
+    out[P_B] = s.half_spacing
+    out[P_H] = p.frame_height
+    out[P_R0] = model.table.nominal_radius
+    out[P_Q] = model.wheel_load
+    out[P_LOAD_SCALE] = (model.wheel_load / model.table.wheel_load) ** (1.0 / 3.0)
+    out[P_G] = model.table.shear_modulus
+    out[P_NU] = model.table.poisson_ratio
+    out[P_MU] = p.friction
+    out[P_FRAME_FIXED] = float(model.frame_fixed)
+    out[P_SPIN] = float(model.spin)
+    out[P_GRAVITATIONAL] = float(model.gravitational_stiffness)
+    out[P_GYROSCOPIC] = float(model.gyroscopic)
+    if isinstance(model.creep, KalkerLinear):
+        out[P_CREEP] = KALKER_LINEAR
+    elif isinstance(model.creep, PolachFast):
+        out[P_CREEP] = POLACH
+        out[P_KA] = model.creep.k_adhesion
+        out[P_KS] = model.creep.k_slip
+    else:
+        out[P_CREEP] = -1.0  # not compiled: use the Python path
+    return out
+
+
+@numba.njit(cache=True)
+def tfr_rhs_kernel(state, speed, track_lateral, breaks, coefficients, rows, p, out):
+    """Write ``d/dt [q, q', x]`` into ``out``; return the lateral shift used (m)."""
+    n_dof = 5
+    value = np.empty(coefficients.shape[2])
+    slope = np.empty(coefficients.shape[2])
+    shift = state[0] - track_lateral
+    _evaluate_pieces(breaks, coefficients, shift, value, slope)
+    psi_w = state[1]
+    vy_w = state[n_dof]
+    vpsi_w = state[n_dof + 1]
+    r0 = p[P_R0]
+    q = p[P_Q]
+    roll = value[_ROLL]
+    roll_rate = slope[_ROLL] * vy_w
+    omega = speed / r0
+    lateral_total = 0.0
+    yaw_moment = 0.0
+    for side in range(2):
+        sigma = -1.0 if side == 0 else 1.0
+        radius = value[rows[0, side]]
+        angle = value[rows[1, side]]
+        arm = value[rows[2, side]]
+        a = value[rows[3, side]] * p[P_LOAD_SCALE]
+        b = value[rows[4, side]] * p[P_LOAD_SCALE]
+        cos_d = np.cos(angle)
+        xi_x = (radius - r0) / r0 + sigma * arm * vpsi_w / speed
+        xi_y = (speed * psi_w - vy_w - radius * roll_rate) / (speed * cos_d)
+        spin = 0.0
+        if p[P_SPIN] != 0.0:
+            spin = (sigma * omega * np.sin(angle) - vpsi_w * cos_d) / speed
+        normal = q / cos_d
+        if p[P_CREEP] == KALKER_LINEAR:
+            c2 = a * b
+            fx = p[P_G] * c2 * value[rows[5, side]] * xi_x
+            fy = (
+                p[P_G]
+                * c2
+                * (value[rows[6, side]] * xi_y + np.sqrt(c2) * value[rows[7, side]] * spin)
+            )
+        else:
+            fx, fy, _mz = polach_contact_kernel(
+                normal, a, b, p[P_G], p[P_NU], xi_x, xi_y, spin,
+                p[P_MU], 1.0, 0.0, speed, p[P_KA], p[P_KS],
+            )  # fmt: skip
+        lateral = fy / cos_d
+        if p[P_GRAVITATIONAL] != 0.0:
+            lateral -= sigma * q * np.tan(angle)
+        lateral_total += lateral
+        yaw_moment -= sigma * arm * fx
+    b2 = p[P_B] * p[P_B]
+    h = p[P_H]
+    f_susp = 2.0 * p[P_KY] * (state[0] - state[2] - h * state[4]) + 2.0 * p[P_CY] * (
+        vy_w - state[n_dof + 2] - h * state[n_dof + 4]
+    )
+    m_susp = 2.0 * b2 * (p[P_KX] * (psi_w - state[3]) + p[P_CX] * (vpsi_w - state[n_dof + 3]))
+    gyro = 0.0
+    if p[P_GYROSCOPIC] != 0.0:
+        gyro = p[P_ISPIN_W] * omega * roll_rate
+    for k in range(n_dof):
+        out[k] = state[n_dof + k]
+    out[n_dof] = (lateral_total - f_susp) / p[P_MASS_W]
+    out[n_dof + 1] = (yaw_moment - m_susp - gyro) / p[P_IYAW_W]
+    if p[P_FRAME_FIXED] != 0.0:
+        for k in range(2, n_dof):
+            out[k] = 0.0
+            out[n_dof + k] = 0.0
+    else:
+        out[n_dof + 2] = f_susp / p[P_MASS_B]
+        out[n_dof + 3] = m_susp / p[P_IYAW_B]
+        out[n_dof + 4] = (
+            -2.0 * b2 * p[P_KZ] * (state[4] - roll)
+            - 2.0 * b2 * p[P_CZ] * (state[n_dof + 4] - roll_rate)
+            + h * f_susp
+            + p[P_MASS_B] * GRAVITY * h * np.sin(state[4])
+        ) / p[P_IROLL_B]
+    out[2 * n_dof] = speed
+    return shift
+
+
+def channel_rows() -> np.ndarray:
+    """Table rows of (radius, angle, arm, a, b, C11, C22, C23) x (right, left)."""
+    return _CHANNEL_ROWS

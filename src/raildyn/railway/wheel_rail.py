@@ -65,6 +65,8 @@ SURFACE_PARAMETERS = 4
 """Surface parameters per contact: ``[phi, u_w, x, u_r]``."""
 BODY_COORDINATES = 7
 """Coordinates of a body: ``[R (3), theta (4)]``."""
+MAX_LATERAL_STEP = 0.002
+"""Largest change (m) of a lateral profile coordinate in one step of :func:`static_contact`."""
 
 
 @numba.njit(cache=True)
@@ -701,49 +703,19 @@ def _roll_derivative(yaw: float, pitch: float, roll: float) -> np.ndarray:
     return quaternion_product(quaternion_product(qz, qy), dqx)
 
 
-def static_contact(
-    contacts: tuple[WheelRailContact, WheelRailContact],
-    lateral_shift: float,
-    yaw: float = 0.0,
-    pitch: float = 0.0,
-    longitudinal_position: float = 0.0,
-    tolerance: float = 1e-13,
-    max_iterations: int = 50,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Wheelset pose and surface parameters that satisfy both contacts' 10 equations.
+CONTINUATION_STEP = 0.0005
+"""Lateral-shift step (m) of the continuation in :func:`static_contact`."""
 
-    Given the wheelset's lateral shift (m), yaw and pitch (rad) and ``x`` (m), Newton's
-    method on the 10 equations finds the height ``z``, the roll angle and the 8
-    surface parameters ``[s_right, s_left]``, with the rails at their placements.
-    The Jacobian is the constraints' own: ``C_q`` times ``dq/d(z, roll)`` and ``C_s``.
 
-    Returns
-    -------
-    (wheelset_q (7,), surface (8,))
-
-    Raises
-    ------
-    ContactError
-        If Newton does not converge or leaves a profile.
-    """
-    right, left = contacts
-    rails = (right.rail.body_coordinates(), left.rail.body_coordinates())
-    wheel = right.wheel
-    height = wheel.nominal_radius
-    roll = 0.0
-    surface = np.zeros(8)
-    for k, contact in enumerate(contacts):
-        # Guess: tape circle directly below the axle. A pitch p about the axle turns
-        # the body-frame angle phi to phi - p in the track frame, so the bottom is phi = p.
-        sigma = contact.sigma
-        u_r = contact.wheel.tape_circle_offset + sigma * lateral_shift
-        u_r -= contact.rail.placement.lateral_offset
-        surface[4 * k : 4 * k + 4] = (pitch, 0.0, longitudinal_position, u_r)
+def _newton_static(contacts, rails, pose, height, roll, surface, tolerance, max_iterations):
+    """Newton on the 10 equations in ``(z, roll, s)`` at ``pose = (x, y, yaw, pitch)``."""
+    x, y, yaw, pitch = pose
+    surface = surface.copy()
     residual = np.empty(10)
     jacobian = np.empty((10, 10))
     for _ in range(max_iterations):
         theta = from_rotation_sequence(yaw, pitch, roll)
-        q = np.concatenate(([longitudinal_position, lateral_shift, height], theta))
+        q = np.concatenate(([x, y, height], theta))
         d_theta = _roll_derivative(yaw, pitch, roll)
         jacobian[:] = 0.0
         for k, contact in enumerate(contacts):
@@ -754,18 +726,79 @@ def static_contact(
             jacobian[rows, 1] = blocks.jacobian_wheelset[:, 3:7] @ d_theta
             jacobian[rows, 2 + 4 * k : 6 + 4 * k] = blocks.jacobian_surface
         step = np.linalg.solve(jacobian, -residual)
+        # Newton steps far outside the quadratic region (a profile's curvature changes
+        # fast near the flange) are shortened, keeping the direction. Order of step:
+        # [z, roll, phi_R, u_wR, x_R, u_rR, phi_L, u_wL, x_L, u_rL].
+        lateral_step = max(np.max(np.abs(step[[3, 5, 7, 9]])), abs(step[1]) * 0.4)
+        if lateral_step > MAX_LATERAL_STEP:
+            step *= MAX_LATERAL_STEP / lateral_step
         height += step[0]
         roll += step[1]
         surface += step[2:]
         if np.max(np.abs(step)) < tolerance and np.max(np.abs(residual)) < 1e-10:
-            break
+            return height, roll, surface
+    raise ContactError(
+        f"static contact at lateral shift {y!r} m did not converge "
+        f"(residual {np.max(np.abs(residual)):.3g}); pass a guess from raildyn.contact.geometry"
+    )
+
+
+def static_contact(
+    contacts: tuple[WheelRailContact, WheelRailContact],
+    lateral_shift: float,
+    yaw: float = 0.0,
+    pitch: float = 0.0,
+    longitudinal_position: float = 0.0,
+    guess: tuple[float, float, np.ndarray] | None = None,
+    tolerance: float = 1e-13,
+    max_iterations: int = 50,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Wheelset pose and surface parameters that satisfy both contacts' 10 equations.
+
+    Given the wheelset's lateral shift (m), yaw and pitch (rad) and ``x`` (m), Newton's
+    method on the 10 equations finds the height ``z``, the roll angle and the 8
+    surface parameters ``[s_right, s_left]``, with the rails at their placements.
+    The Jacobian is the constraints' own: ``C_q`` times ``dq/d(z, roll)`` and ``C_s``.
+
+    Without a ``guess`` it starts from the centred wheelset (tape circles under the
+    axle) and follows the solution in lateral steps of :data:`CONTINUATION_STEP`.
+    The tangency equations also hold at points that are not the lowest gap (a
+    contact jump on worn or flanged profiles leaves the followed branch a local,
+    not the global, contact): where that matters pass ``guess = (height, roll,
+    surface (8,))``, e.g. from the rigid search of :mod:`raildyn.contact.geometry`.
+
+    Returns
+    -------
+    (wheelset_q (7,), surface (8,))
+
+    Raises
+    ------
+    ContactError
+        If Newton does not converge or leaves a profile.
+    """
+    rails = tuple(c.rail.body_coordinates() for c in contacts)
+    x = float(longitudinal_position)
+    if guess is not None:
+        height, roll = float(guess[0]), float(guess[1])
+        surface = _as_vector("static_contact.guess[2]", guess[2], 8)
+        shifts = [float(lateral_shift)]
     else:
-        raise ContactError(
-            f"static contact at lateral shift {lateral_shift!r} m did not converge "
-            f"(residual {np.max(np.abs(residual)):.3g})"
+        height, roll = contacts[0].wheel.nominal_radius, 0.0
+        surface = np.zeros(8)
+        for k, contact in enumerate(contacts):
+            # Tape circle directly below the axle; a pitch p about the axle turns the
+            # body-frame angle phi to phi - p in the track frame: the bottom is phi = p.
+            u_r = contact.wheel.tape_circle_offset - contact.rail.placement.lateral_offset
+            surface[4 * k : 4 * k + 4] = (pitch, 0.0, x, u_r)
+        n_steps = int(np.ceil(abs(lateral_shift) / CONTINUATION_STEP))
+        shifts = list(np.linspace(0.0, lateral_shift, n_steps + 1))
+    for y in shifts:
+        pose = (x, float(y), yaw, pitch)
+        height, roll, surface = _newton_static(
+            contacts, rails, pose, height, roll, surface, tolerance, max_iterations
         )
     theta = from_rotation_sequence(yaw, pitch, roll)
-    return np.concatenate(([longitudinal_position, lateral_shift, height], theta)), surface
+    return np.concatenate(([x, float(lateral_shift), height], theta)), surface
 
 
 # --- adapter to the multibody system ---------------------------------------------------

@@ -24,15 +24,16 @@ T_END = 10.0
 REPEAT = 3
 
 
-def run(model: TFRModel, speed: float) -> tuple[float, int]:
-    """Best wall time (s) of REPEAT runs and the number of output samples."""
+def run(model: TFRModel, speed: float) -> tuple[float, float, bool]:
+    """Best wall time (s) of REPEAT runs, the simulated time (s) and whether it stopped
+    early (an unstable run grows until the wheelset leaves the contact table)."""
     kink = LateralRamp(0.005, 20.0, 2.0)
     best = float("inf")
     for _ in range(REPEAT):
         start = time.perf_counter()
         results = simulate_tfr(model, speed, T_END, disturbance=kink, output_step=0.005)
         best = min(best, time.perf_counter() - start)
-    return best, len(results.time)
+    return best, float(results.time[-1]), results.partial
 
 
 def main() -> None:
@@ -42,20 +43,21 @@ def main() -> None:
         model = TFRModel(table, creep=creep_law(law))
         run(model, 15.0)  # warm-up: numba compilation and caches
         for speed in (15.0, 25.0, 30.0):
-            wall, samples = run(model, speed)
-            factor = T_END / wall
+            wall, simulated, partial = run(model, speed)
+            factor = simulated / wall
             figures.append(
                 {
                     "creep_law": law,
                     "speed_m_s": speed,
-                    "simulated_s": T_END,
+                    "simulated_s": simulated,
+                    "stopped_early": partial,
                     "wall_s": wall,
                     "real_time_factor": factor,
-                    "output_samples": samples,
                 }
             )
-            print(f"{law:14s} V = {speed:4.1f} m/s: {T_END:.0f} s simulated in {wall:.3f} s "
-                  f"-> {factor:6.1f} x real time")  # fmt: skip
+            early = " (unstable: left the table)" if partial else ""
+            print(f"{law:14s} V = {speed:4.1f} m/s: {simulated:5.2f} s simulated in {wall:.3f} s "
+                  f"-> {factor:6.1f} x real time{early}")  # fmt: skip
     out = Path(__file__).parent / "results" / "bench_tfr.json"
     payload = {
         "benchmark": "TFR wheelset-in-bogie model, solve_ivp LSODA rtol 1e-6, "

@@ -21,6 +21,9 @@ from raildyn.profiles.profile import Profile, ProfileKind, check_points
 SPLINE_ORDER = 5
 """Degree of the profile splines (quintic: derivatives continuous to the third)."""
 
+NOISE_FLOOR = 1e-10
+"""Estimated noise (m) below which points are taken as exact and interpolated (s = 0)."""
+
 
 def estimate_noise(lateral: np.ndarray, height: np.ndarray) -> float:
     """Robust estimate of the measurement noise (m) of profile points.
@@ -57,7 +60,8 @@ def fit_profile(
     smoothing
         FITPACK smoothing ``s`` (m^2). ``None`` chooses ``m * sigma^2`` from the
         estimated noise sigma of the points (:func:`estimate_noise`), the
-        expected residual sum for noise of that size; ``0`` interpolates.
+        expected residual sum for noise of that size (0 when sigma is below
+        :data:`NOISE_FLOOR`); ``0`` interpolates.
     source
         Name used in error messages (file path), defaults to ``name``.
     check
@@ -75,7 +79,8 @@ def fit_profile(
     check_points(lateral, height, source or name)
     sigma = estimate_noise(lateral, height)
     if smoothing is None:
-        smoothing = lateral.size * sigma**2
+        # Below 0.1 nm the "noise" is rounding of exact data: interpolate.
+        smoothing = lateral.size * sigma**2 if sigma > NOISE_FLOOR else 0.0
     meta = dict(metadata or {})
     if check:
         found = warn_irregularities(lateral, height, source or name, noise=sigma)

@@ -67,23 +67,16 @@ def incline(profile: Profile, inclination: float) -> Profile:
     ``metadata["inclination"]`` is updated (slopes add to first order; the
     angles add exactly and the stored slope is ``tan`` of their sum).
 
-    Raises
-    ------
-    ProfileError
-        The rotated points are no longer a function of u (a near-vertical
-        part turned past the vertical).
+    Parts that the rotation makes steeper than the kind's slope limit
+    (:data:`WHEEL_MAX_SLOPE`, :data:`RAIL_MAX_SLOPE`; e.g. a 1:20 rail flank
+    inclined 1:20 is vertical) are cut off (:func:`trim_to_function`).
     """
     angle = float(np.arctan(inclination))
     c, s = np.cos(angle), np.sin(angle)
     u = c * profile.lateral - s * profile.height
     f = s * profile.lateral + c * profile.height
-    if np.any(np.diff(u) <= 0.0):
-        i = int(np.argmax(np.diff(u) <= 0.0))
-        raise ProfileError(
-            f"inclining by {inclination!r} turns the profile past the vertical near "
-            f"u = {profile.lateral[i] * 1e3:.2f} mm; trim its steep ends first",
-            profile.name,
-        )
+    keep, _ = trim_to_function(u, f, profile.kind, profile.name, max_depth=None)
+    u, f = u[keep], f[keep]
     if profile.kind == ProfileKind.RAIL:
         f = f - f.max()
     before = float(np.arctan(profile.metadata.get("inclination", 0.0)))
@@ -251,9 +244,10 @@ def trim_to_function(
             if du <= 0.0 and not steep:
                 line = int(lines[k]) if lines is not None else None
                 where = "" if lines is not None else f"point {k}: "
+                after = f" (line {int(lines[last])})" if lines is not None else ""
                 raise ProfileError(
                     f"{where}lateral coordinate {lateral[k] * 1e3:.6g} mm goes backwards "
-                    f"after {lateral[last] * 1e3:.6g} mm (points out of order)",
+                    f"after {lateral[last] * 1e3:.6g} mm{after} (points out of order)",
                     source,
                     line,
                 )

@@ -141,10 +141,9 @@ def read_miniprof(
         "active_points": int(x.size),
     }
     if kind == ProfileKind.RAIL:
-        lateral, height = -x / 1000.0, -y / 1000.0
+        lateral, height = -x, -y
     else:
-        lateral = (x - flange_back_to_tape_circle_mm) / 1000.0
-        height = y / 1000.0
+        lateral, height = x - flange_back_to_tape_circle_mm, y
         metadata["flange_back_to_tape_circle"] = flange_back_to_tape_circle_mm / 1000.0
     return profile_from_points(
         lateral,
@@ -156,5 +155,6 @@ def read_miniprof(
         provenance=provenance or f"MiniProf file {path.name}",
         metadata=metadata,
         smoothing=smoothing,
+        per_metre=1000.0,
         **trim,
     )

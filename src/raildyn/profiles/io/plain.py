@@ -19,8 +19,8 @@ from raildyn.errors import ProfileError
 from raildyn.profiles.io.points import kind_of, parse_number, profile_from_points
 from raildyn.profiles.profile import Profile, ProfileKind
 
-UNITS = {"mm": 1e-3, "m": 1.0}
-"""Length units a plain file may use, in metres."""
+UNITS = {"mm": 1000.0, "m": 1.0}
+"""Length units a plain file may use: file units per metre (values are divided by it)."""
 
 _SPLIT = re.compile(r"[,;\s]+")
 
@@ -103,9 +103,9 @@ def read_plain(
         raise ProfileError(f"units {units!r} must be one of {sorted(UNITS)}", source)
     first, second, lines, header = read_columns(path, source)
     kind = kind_of(path, kind or header.get("kind"))
-    scale = UNITS[units]
-    lateral = (-first if mirror_lateral else first) * scale
-    height = (-second if height_down else second) * scale
+    per_metre = UNITS[units]
+    lateral = -first if mirror_lateral else first
+    height = -second if height_down else second
     metadata = {"format": "plain", "units": units}
     if "flange_back_to_tape_circle_mm" in header:
         metadata["flange_back_to_tape_circle"] = (
@@ -124,5 +124,6 @@ def read_plain(
         provenance=provenance or header.get("provenance", f"read from {path.name}"),
         metadata=metadata,
         smoothing=smoothing,
+        per_metre=per_metre,
         **trim,
     )

@@ -73,8 +73,14 @@ def profile_from_points(
     smoothing: float | None = None,
     max_slope: float | None = None,
     max_depth: float | None = RAIL_MAX_DEPTH,
+    per_metre: float = 1.0,
 ) -> Profile:
-    """Order, trim and fit internal-convention points (m) read from ``source``.
+    """Order, trim and fit points read from ``source``.
+
+    ``lateral`` and ``height`` are oriented as the internal convention but may
+    still be in file units (``per_metre`` of them to the metre, 1000 for mm):
+    the shift of a rail's top is done in file units and the division comes
+    last, so that a value written as ``1000 * v`` reads back as ``v`` exactly.
 
     * points listed from the field side to the gauge side are reversed;
     * the steep ends are cut (:func:`~raildyn.profiles.transforms.trim_to_function`;
@@ -103,8 +109,9 @@ def profile_from_points(
     if lateral[-1] < lateral[0]:
         lateral, height, lines = lateral[::-1], height[::-1], lines[::-1]
         metadata = {**metadata, "reversed": True}
+    depth = None if max_depth is None else max_depth * per_metre
     keep, trim = trim_to_function(
-        lateral, height, kind, source, lines=lines, max_slope=max_slope, max_depth=max_depth
+        lateral, height, kind, source, lines=lines, max_slope=max_slope, max_depth=depth
     )
     if keep.size < MIN_POINTS:
         raise ProfileError(
@@ -117,7 +124,9 @@ def profile_from_points(
         top = height.max()
         if top != 0.0:
             height = height - top
-            metadata = {**metadata, "top_shift": float(-top)}
+            metadata = {**metadata, "top_shift": float(-top / per_metre)}
+    if per_metre != 1.0:
+        lateral, height = lateral / per_metre, height / per_metre
     meta = {**metadata, "trim": trim, "file": source}
     return fit_profile(
         lateral,

@@ -140,13 +140,12 @@ def read_simpack(
     factor = _setting(spline, "units.len.f", 1.0, source)
     if factor <= 0.0:
         raise ProfileError(f"units.len.f = {factor!r} must be > 0", source)
-    lateral = y / factor
-    height = (z if kind == ProfileKind.WHEEL else -z) / factor
+    height = z if kind == ProfileKind.WHEEL else -z
     metadata = {"format": "simpack", "simpack": dict(spline), "units_len_f": factor}
     if kind == ProfileKind.WHEEL:
         metadata["flange_back_to_tape_circle"] = 0.070
     return profile_from_points(
-        lateral,
+        y,
         height,
         lines,
         kind,
@@ -155,5 +154,6 @@ def read_simpack(
         provenance=provenance or f"SIMPACK file {path.name}",
         metadata=metadata,
         smoothing=smoothing,
+        per_metre=factor,
         **trim,
     )

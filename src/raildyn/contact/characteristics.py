@@ -16,6 +16,7 @@ wheelset of taper ``tan(gamma)`` has ``Δr ≈ 2 tan(gamma) y``.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -26,9 +27,10 @@ from raildyn.errors import ParameterError, require_positive
 #: Points of the cos-substituted quadrature of Annex B (midpoint rule in theta).
 ANNEX_B_POINTS = 4000
 
-#: Contact angle (rad) from which a contact counts as a flange contact (60 degrees:
-#: beyond the flange root of the usual profiles, short of their 70-degree flank).
-FLANGE_CONTACT_ANGLE = np.radians(60.0)
+#: Contact angle (rad) from which a contact counts as a flange contact: 45 degrees,
+#: half way between a tread (a few degrees) and the 70-degree flank of the usual
+#: flanges, beyond the flange-root contacts of S1002 (under 30 degrees).
+FLANGE_CONTACT_ANGLE = np.radians(45.0)
 
 #: Smallest jump (m) of the wheel contact coordinate counted as a contact jump.
 JUMP_MIN = 1.0e-3
@@ -208,48 +210,166 @@ def contact_jumps(table, geometry=None, tolerance: float = 1e-7) -> list[float]:
             if geometry is None:
                 jumps.append(0.5 * (y[i] + y[i + 1]))
                 continue
-            where = _bisect_jump(geometry, table.yaw, y[i], y[i + 1], k, u[i, k], tolerance)
+            # Bisect from the shift nearer the centre (the branch the table follows).
+            inner, outer = (i, i + 1) if abs(y[i]) <= abs(y[i + 1]) else (i + 1, i)
+            where = _bisect_jump(geometry, table.yaw, y[inner], y[outer], k, u[inner, k], tolerance)
             if where is not None:
                 jumps.append(where)
     return sorted(set(np.round(jumps, 10)))
 
 
 def _bisect_jump(geometry, yaw, a, b, k, u_a, tolerance):
+    """Narrow a jump of side ``k`` between shifts ``a`` and ``b`` (``a`` the inner one)."""
     from raildyn.conventions import SIDES
 
     side = SIDES[k]
-    u_b = geometry.solve(b, yaw).contact(side).point.wheel_lateral
-    while b - a > tolerance:
+    inner = geometry.solve(a, yaw)
+    roll = inner.roll
+    u_b = geometry.solve(b, yaw, roll_guess=roll).contact(side).point.wheel_lateral
+    while abs(b - a) > tolerance:
         mid = 0.5 * (a + b)
-        u_mid = geometry.solve(mid, yaw).contact(side).point.wheel_lateral
+        contact = geometry.solve(mid, yaw, roll_guess=roll)
+        u_mid = contact.contact(side).point.wheel_lateral
         # Follow the half with the larger change of u.
         if abs(u_mid - u_a) >= abs(u_b - u_mid):
             b, u_b = mid, u_mid
         else:
-            a, u_a = mid, u_mid
+            a, u_a, roll = mid, u_mid, contact.roll
     if abs(u_b - u_a) > JUMP_MIN:
         return 0.5 * (a + b)
     return None
 
 
-def flange_contact_shift(table, angle: float = FLANGE_CONTACT_ANGLE) -> float | None:
+def flange_contact_shift(
+    table, geometry=None, angle: float = FLANGE_CONTACT_ANGLE, tolerance: float = 1e-7
+) -> float | None:
     """Smallest positive shift (m) at which the left wheel's contact angle reaches ``angle``.
 
-    A shift to the left brings the left flange to its rail. The shift is
-    interpolated linearly between the table's shifts; ``None`` when the table
-    never reaches flange contact.
+    A shift to the left brings the left flange to its rail. Without
+    ``geometry`` the shift is interpolated linearly between the table's
+    shifts; with it, bisected to ``tolerance`` (m), which locates a jump onto
+    the flange exactly. ``None`` when the table never reaches flange contact.
     """
     y = table.lateral_shift
     delta = table.contact_angle[:, 1]
     positive = y >= 0.0
     y, delta = y[positive], delta[positive]
+    order = np.argsort(y)
+    y, delta, roll = y[order], delta[order], table.roll[positive][order]
     above = np.nonzero(delta >= angle)[0]
     if above.size == 0:
         return None
     i = int(above[0])
     if i == 0:
         return float(y[0])
-    # A jump onto the flange happens between samples: take the later sample
-    # unless the angle rises continuously through the threshold.
-    w = (angle - delta[i - 1]) / (delta[i] - delta[i - 1])
-    return float(y[i - 1] + w * (y[i] - y[i - 1]))
+    if geometry is None:
+        w = (angle - delta[i - 1]) / (delta[i] - delta[i - 1])
+        return float(y[i - 1] + w * (y[i] - y[i - 1]))
+    a, b, guess = y[i - 1], y[i], roll[i - 1]
+    while b - a > tolerance:
+        mid = 0.5 * (a + b)
+        contact = geometry.solve(mid, table.yaw, roll_guess=guess)
+        if contact.left.point.contact_angle >= angle:
+            b = mid
+        else:
+            a, guess = mid, contact.roll
+    return float(0.5 * (a + b))
+
+
+DEFAULT_AMPLITUDES = tuple(0.5e-3 * k for k in range(1, 21))
+"""Amplitudes (m) of the conicity table: 0.5 to 10 mm by 0.5 mm."""
+
+
+@dataclass(frozen=True)
+class Characteristics:
+    """Contact characteristics of one wheelset on one track (all SI).
+
+    Attributes
+    ----------
+    table
+        Rigid contact at every shift (:class:`~raildyn.contact.geometry.ContactTable`).
+    contact_distance
+        Lateral distance (m) between the contact points of the centred wheelset.
+    nominal_radius
+        Mean rolling radius (m) of the centred wheelset.
+    flange_contact_shift
+        Smallest positive shift (m) with left contact angle >= 45 degrees, or ``None``.
+    contact_jumps
+        Shifts (m) at which a contact point jumps.
+    amplitudes, conicity, conicity_regression
+        Amplitudes (m) reachable in the table and tan γe by EN 15302 Annex B and
+        by linear regression at each.
+    """
+
+    table: object
+    contact_distance: float
+    nominal_radius: float
+    flange_contact_shift: float | None
+    contact_jumps: list[float]
+    amplitudes: np.ndarray
+    conicity: np.ndarray
+    conicity_regression: np.ndarray
+
+    def conicity_at(self, amplitude: float) -> float:
+        """tan γe (Annex B) at one of :attr:`amplitudes` (m)."""
+        i = int(np.argmin(np.abs(self.amplitudes - amplitude)))
+        if abs(self.amplitudes[i] - amplitude) > 1e-9:
+            raise ParameterError("amplitude", amplitude, "not one of the computed amplitudes")
+        return float(self.conicity[i])
+
+    def klingel_wavelength(self, amplitude: float = 3e-3) -> float:
+        """Klingel wavelength (m) with the conicity at ``amplitude`` (m)."""
+        return klingel_wavelength(
+            self.nominal_radius, 0.5 * self.contact_distance, self.conicity_at(amplitude)
+        )
+
+
+def characterise(
+    geometry,
+    max_shift: float = 12e-3,
+    step: float = 1e-5,
+    amplitudes: Sequence[float] = DEFAULT_AMPLITUDES,
+) -> Characteristics:
+    """Δr table, contact jumps, flange contact and conicity of a wheelset.
+
+    Parameters
+    ----------
+    geometry
+        A :class:`~raildyn.contact.geometry.ContactGeometry`.
+    max_shift
+        The table runs over ``[-max_shift, max_shift]`` (m).
+    step
+        Spacing of the shifts (m).
+    amplitudes
+        Conicity amplitudes (m); those whose oscillation leaves the table are
+        left out of the result.
+    """
+    limit = require_positive("max_shift", max_shift)
+    h = require_positive("step", step)
+    count = round(limit / h)
+    if count < 4:
+        raise ParameterError("step", step, f"must be well below max_shift = {max_shift!r} m")
+    shifts = np.linspace(-count * h, count * h, 2 * count + 1)
+    table = geometry.sweep(shifts)
+    centre = count
+    delta_r = table.rolling_radius_difference
+    kept, annex_b, regression = [], [], []
+    for amplitude in amplitudes:
+        try:
+            value = equivalent_conicity_en15302(shifts, delta_r, amplitude)[0]
+            linear = equivalent_conicity_regression(shifts, delta_r, amplitude)[0]
+        except ParameterError:
+            continue  # the oscillation leaves the table
+        kept.append(amplitude)
+        annex_b.append(value)
+        regression.append(linear)
+    return Characteristics(
+        table=table,
+        contact_distance=float(table.contact_distance[centre]),
+        nominal_radius=float(np.mean(table.rolling_radius[centre])),
+        flange_contact_shift=flange_contact_shift(table, geometry),
+        contact_jumps=[float(j) for j in contact_jumps(table, geometry)],
+        amplitudes=np.asarray(kept),
+        conicity=np.asarray(annex_b),
+        conicity_regression=np.asarray(regression),
+    )

@@ -731,6 +731,13 @@ class ContactGeometry:
         both wheels touch their rails with zero gap; returns a
         :class:`WheelsetContact`. Raises :class:`ContactError` naming the shift
         and the side when the wheels cannot touch both rails.
+
+        The roll is found by a safeguarded Newton iteration from ``roll_guess``
+        (rad). On a flange steeper than ``atan(2 l0 / r0)`` (about 70 degrees on
+        narrow gauge) the gap difference is not monotone in the roll and a
+        second, partly climbed configuration can exist; the iteration finds the
+        one nearest ``roll_guess`` (pass the roll of a neighbouring shift, as
+        :meth:`sweep` does).
         """
         y = self._finite("lateral_shift", lateral_shift)
         w = self._finite("yaw", yaw)
@@ -745,8 +752,12 @@ class ContactGeometry:
     def sweep(self, lateral_shifts: np.ndarray, yaw: float = 0.0) -> ContactTable:
         """Rigid contact at each of ``lateral_shifts`` (m), returned as a :class:`ContactTable`.
 
-        The shifts are solved in the given order, each starting from the roll of
-        the previous one; sort them for speed.
+        Where a steep flange allows several rigid configurations at one shift
+        (a wheelset partly climbed onto its flange is also a geometric
+        solution), the one reached continuously from the centred wheelset is
+        the stable, lowest one: the shifts are therefore solved outwards from
+        zero, each starting from the roll of its inner neighbour, and returned
+        in the order given.
         """
         shifts = np.ascontiguousarray(np.asarray(lateral_shifts, dtype=float).ravel())
         if shifts.size == 0:
@@ -758,13 +769,28 @@ class ContactGeometry:
         results = np.empty((n, 2, 2, _NFIELD))
         rolls = np.empty(n)
         heights = np.empty(n)
-        statuses = np.zeros((n, 2), dtype=np.int64)
-        done = _sweep(
-            results, rolls, heights, statuses, shifts, w, self.second_point_gap, self._sides,
-            self._n_wheel,
-        )  # fmt: skip
-        if done < n:
-            self._raise(shifts[done], int(statuses[done, 0]), int(statuses[done, 1]))
+        order = np.argsort(shifts, kind="stable")
+        ascending = shifts[order]
+        split = int(np.searchsorted(ascending, 0.0))
+        # Outwards from the centre: the non-negative shifts ascending, the
+        # negative ones descending.
+        for part in (order[split:], order[:split][::-1]):
+            if part.size == 0:
+                continue
+            part_shifts = np.ascontiguousarray(shifts[part])
+            part_results = np.empty((part.size, 2, 2, _NFIELD))
+            part_rolls = np.empty(part.size)
+            part_heights = np.empty(part.size)
+            statuses = np.zeros((part.size, 2), dtype=np.int64)
+            done = _sweep(
+                part_results, part_rolls, part_heights, statuses, part_shifts, w,
+                self.second_point_gap, self._sides, self._n_wheel,
+            )  # fmt: skip
+            if done < part.size:
+                self._raise(part_shifts[done], int(statuses[done, 0]), int(statuses[done, 1]))
+            results[part] = part_results
+            rolls[part] = part_rolls
+            heights[part] = part_heights
         second = results[:, :, 1, :]
         has_second = np.isfinite(second[:, :, _GAP])
 

@@ -695,6 +695,79 @@ def wheelset_contacts(
     )
 
 
+class WheelsetContactPair:
+    """Both contacts of a wheelset evaluated in one compiled call, into preallocated arrays.
+
+    The hot path of the dynamics: :meth:`evaluate` fills and returns the same arrays
+    each call (copy them to keep them). Layout as :func:`contact_pair_kernel`.
+    """
+
+    def __init__(self, contacts: tuple[WheelRailContact, WheelRailContact]):
+        right, left = contacts
+        if right.side != Side.RIGHT or left.side != Side.LEFT:
+            raise ParameterError(
+                "contacts", (right.side.label, left.side.label), "must be (right, left)"
+            )
+        self.contacts = (right, left)
+        self._wheel_numbers = np.array(
+            [
+                right.wheel.nominal_radius,
+                left.wheel.nominal_radius,
+                right.wheel.tape_circle_offset,
+                left.wheel.tape_circle_offset,
+            ]
+        )
+        self.residual = np.empty(10)
+        self.jacobian_wheelset = np.empty((10, 7))
+        self.jacobian_rails = np.empty((10, 7))
+        self.jacobian_surface = np.empty((10, 4))
+        self.quadratic_velocity_term = np.empty(10)
+
+    def evaluate(self, wheelset_q, rail_q, surface, wheelset_qdot, rail_qdot, surface_dot):
+        """Fill the blocks of both contacts; ``rail_q``, ``rail_qdot``: (2, 7) right, left.
+
+        Returns ``(C, C_q wheelset, C_q rails, C_s, Q_d)`` (the preallocated arrays).
+        """
+        right, left = self.contacts
+        status = contact_pair_kernel(
+            wheelset_q,
+            rail_q[0],
+            rail_q[1],
+            surface,
+            wheelset_qdot,
+            rail_qdot[0],
+            rail_qdot[1],
+            surface_dot,
+            right._wheel_breaks,
+            right._wheel_coefficients,
+            left._wheel_breaks,
+            left._wheel_coefficients,
+            self._wheel_numbers,
+            right._rail_breaks,
+            right._rail_coefficients,
+            left._rail_breaks,
+            left._rail_coefficients,
+            right._irregularity,
+            left._irregularity,
+            self.residual,
+            self.jacobian_wheelset,
+            self.jacobian_rails,
+            self.jacobian_surface,
+            self.quadratic_velocity_term,
+        )
+        if status != OK:
+            for k, code in enumerate((status % 10, status // 10)):
+                if code != OK:
+                    self.contacts[k]._raise_outside(code, surface[4 * k : 4 * k + 4])
+        return (
+            self.residual,
+            self.jacobian_wheelset,
+            self.jacobian_rails,
+            self.jacobian_surface,
+            self.quadratic_velocity_term,
+        )
+
+
 def _roll_derivative(yaw: float, pitch: float, roll: float) -> np.ndarray:
     """``d theta / d roll`` of ``theta = q_z(yaw) q_y(pitch) q_x(roll)`` (4,)."""
     qz = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
@@ -854,20 +927,32 @@ class WheelRailConstraint(Constraint):
         return q[0:7], q[7:14], qd[0:7], qd[7:14]
 
     def blocks(self, q, s, qd, sd, t):
-        """``(C, C_q, C_s, C_t, Q_d)`` (fresh arrays), ``C_q`` (5, 7 n_bodies)."""
-        qw, qr, qwd, qrd = self._split(q, qd)
-        blocks = self.contact.evaluate(qw, qr, s, qwd, qrd, sd)
-        if len(self.bodies) == 1:
-            cq = blocks.jacobian_wheelset
+        """``(C, C_q, C_s, C_t, Q_d)`` (fresh arrays), ``C_q`` (5, 7 n_bodies).
+
+        Called at every evaluation of the equations of motion: no argument checks
+        beyond the kernel's profile-domain test (which raises :class:`ContactError`).
+        """
+        q = np.ascontiguousarray(q, dtype=float)
+        qd = np.ascontiguousarray(qd, dtype=float)
+        s = np.ascontiguousarray(s, dtype=float)
+        sd = np.ascontiguousarray(sd, dtype=float)
+        n_bodies = len(self.bodies)
+        c = np.empty(EQUATIONS)
+        cq = np.empty((EQUATIONS, 7 * n_bodies))
+        cs = np.empty((EQUATIONS, SURFACE_PARAMETERS))
+        qdd = np.empty(EQUATIONS)
+        if n_bodies == 1:
+            cq_rail = np.empty((EQUATIONS, 7))
+            status = self.contact.evaluate_into(
+                q, self._ground_rail, s, qd, self._zero7, sd, c, cq, cq_rail, cs, qdd
+            )
         else:
-            cq = np.hstack((blocks.jacobian_wheelset, blocks.jacobian_rail))
-        return (
-            blocks.residual,
-            cq,
-            blocks.jacobian_surface,
-            np.zeros(EQUATIONS),
-            blocks.quadratic_velocity_term,
-        )
+            status = self.contact.evaluate_into(
+                q[0:7], q[7:14], s, qd[0:7], qd[7:14], sd, c, cq[:, 0:7], cq[:, 7:14], cs, qdd
+            )
+        if status != OK:
+            self.contact._raise_outside(status, s)
+        return c, cq, cs, np.zeros(EQUATIONS), qdd
 
     def kinematics(self, q, s, qd) -> ContactKinematics:
         """:meth:`WheelRailContact.kinematics` from the constraint's local vectors."""

@@ -308,3 +308,31 @@ def test_constraint_with_ground_rail_has_wheelset_columns_only():
     assert cq.shape == (5, 7) and cs.shape == (5, 4)
     np.testing.assert_allclose(c, 0.0, atol=1e-12)
     np.testing.assert_allclose(constraint.initial_surface_parameters(), s[0:4])
+
+
+def test_pair_kernel_equals_the_single_contacts():
+    from raildyn.railway.wheel_rail import WheelsetContactPair
+
+    _, _, contacts = make_contacts(curved_wheel(), circular_head(0.08), irregular=True)
+    pair = WheelsetContactPair(contacts)
+    rng = np.random.default_rng(5)
+    q_w, s = static_contact(contacts, 0.002, yaw=0.004, pitch=0.5, longitudinal_position=1.0)
+    q_w_dot = rng.normal(size=7)
+    rails = np.array([c.rail.body_coordinates() for c in contacts])
+    rails_dot = rng.normal(0, 0.01, (2, 7))
+    s_dot = rng.normal(size=8)
+    c, cq_w, cq_r, cs, qd = pair.evaluate(q_w, rails, s, q_w_dot, rails_dot, s_dot)
+    for k, contact in enumerate(contacts):
+        single = contact.evaluate(
+            q_w, rails[k], s[4 * k : 4 * k + 4], q_w_dot, rails_dot[k], s_dot[4 * k : 4 * k + 4]
+        )
+        rows = slice(5 * k, 5 * k + 5)
+        np.testing.assert_array_equal(c[rows], single.residual)
+        np.testing.assert_array_equal(cq_w[rows], single.jacobian_wheelset)
+        np.testing.assert_array_equal(cq_r[rows], single.jacobian_rail)
+        np.testing.assert_array_equal(cs[rows], single.jacobian_surface)
+        np.testing.assert_array_equal(qd[rows], single.quadratic_velocity_term)
+    s_bad = s.copy()
+    s_bad[5] = 1.0
+    with pytest.raises(ContactError, match="left wheel"):
+        pair.evaluate(q_w, rails, s_bad, q_w_dot, rails_dot, s_dot)

@@ -248,7 +248,10 @@ def conical_wheel(
     * flange flank: a straight line at ``flange_angle_deg`` from the horizontal
       (slope ``-tan(angle)``) that is ``flange_thickness`` from the flange back
       (``u = -flange_back_to_tape_circle``) at ``thickness_height`` above the
-      tape circle (the way EN 15313 measures the flange thickness, 10 mm up);
+      tape circle (the way EN 15313 measures the flange thickness, 10 mm up;
+      the thickness is set on the flank line: where the root arc reaches above
+      that height, the real profile there lies slightly off it, 15 um for the
+      defaults);
     * flange root: an arc of ``root_radius`` tangent to flank and cone;
     * flange tip: an arc of ``tip_radius`` tangent to the flank whose top is
       ``flange_height`` above the tape circle; the profile ends on its back

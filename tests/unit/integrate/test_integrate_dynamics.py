@@ -130,3 +130,20 @@ def test_terminal_event_stops_and_keeps_results():
     assert result.t[-1] == pytest.approx(np.sqrt(2.0 / GRAVITY), rel=1e-9)
     assert result.q[-1, 2] == pytest.approx(-1.0, abs=1e-9)
     np.testing.assert_allclose(np.diff(result.t[:-1]), 0.1, rtol=1e-12)
+
+
+def test_wheel_lock_event_under_constant_brake_torque():
+    """Axle spinning at 58 rad/s, brake torque 5 kN m about y on I_yy = 112 kg m^2 (free
+    body, no gravity): spin reaches zero at t = 58 * 112 / 5000 s."""
+    from raildyn.integrate.events import angular_velocity_event
+    from raildyn.multibody.forces import AxisTorque
+
+    wheel = RigidBody("wheelset", 1200.0, [720.0, 112.0, 720.0])
+    system = MultibodySystem([wheel], forces=[AxisTorque(wheel, [0, 1, 0], -5000.0)])
+    q0, s0 = system.initial_state()
+    qd0 = np.concatenate((np.zeros(3), 0.5 * g_bar_mat(q0[3:7]).T @ [0.0, 58.0, 0.0]))
+    lock = angular_velocity_event(system, wheel, 1, 0.0, terminal=True, direction=-1)
+    result = simulate(system, system.pack(q0, s0, qd0, s0), 5.0, rtol=1e-10, atol=1e-12,
+                      events=[lock])  # fmt: skip
+    assert result.status == "event"
+    assert result.events[-1][1] == pytest.approx(58.0 * 112.0 / 5000.0, rel=1e-8)

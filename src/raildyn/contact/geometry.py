@@ -324,9 +324,12 @@ def _side_contact(
         return _NO_CONVERGENCE
     if not _fill_point(out[0], ub, *args, urb):
         return _NO_CONVERGENCE
-    # Second point: the lowest other local minimum within second_gap.
+    # Other local minima: refined, the lowest of all becomes the contact point
+    # (the sampled gaps can misorder minima by the interpolation error) and the
+    # next lowest within second_gap the second point.
     out[1, _GAP] = np.inf
     lowest = gaps[best]
+    row = np.empty(_NFIELD)
     for i in range(1, n - 1):
         if i == best or gaps[i] == np.inf:
             continue
@@ -335,13 +338,18 @@ def _side_contact(
         if gaps[i] - lowest > 2.0 * second_gap + 1e-5:
             continue
         u2, ur2, ok2 = _refine(i, ug, *args, guesses[i])
-        if not ok2 or abs(u2 - ub) < 1e-4:
+        if not ok2 or abs(u2 - ub) < 1e-4 or abs(u2 - out[0, _U_W]) < 1e-4:
             continue
-        row = np.empty(_NFIELD)
         if not _fill_point(row, u2, *args, ur2):
             continue
-        if row[_GAP] - out[0, _GAP] < second_gap and row[_GAP] < out[1, _GAP]:
+        if row[_GAP] < out[0, _GAP]:
+            if out[0, _GAP] < out[1, _GAP]:
+                out[1, :] = out[0, :]
+            out[0, :] = row
+        elif row[_GAP] < out[1, _GAP]:
             out[1, :] = row
+    if out[1, _GAP] - out[0, _GAP] >= second_gap:
+        out[1, _GAP] = np.inf
     return _OK
 
 

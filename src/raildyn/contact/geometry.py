@@ -21,19 +21,21 @@ one, and at a contact the two normals are parallel).
   curve itself; with yaw the contact point moves along ``x`` by
   ``X = r sin(phi) cos(yaw) - ...`` (largest at the flange, where ``|f'|`` is
   large). This is the exact treatment of yaw for a straight, cylindrical rail
-  (the idea of the "contact locus" of Wang, and of de Pater's exact
-  formulation); no small-angle approximation is made in the final solve.
+  (the "contact locus" approach, as in Wang's method); no small-angle
+  approximation is made in the final solve.
 * On each side the locus is projected onto the ``y``-``z`` plane and the
   *vertical* gap ``g = Z_wheel - Z_rail`` at equal ``y`` is examined. A sampled
   scan (every ``sample_step`` of the wheel profile, rail heights interpolated in
-  a table of the fixed rail) finds every local minimum; the lowest is refined by
-  a bracketed root search (Illinois regula falsi) of the equal-slope condition
-  ``dZ_wheel/dy = dZ_rail/dy`` with the exact spline kernels. Another local
-  minimum whose gap exceeds the lowest by less than ``second_point_gap`` is the
-  second point of a two-point contact (typically the flange).
+  a table of the fixed rail) finds every local minimum; each candidate is
+  refined by a bracketed root search (Illinois regula falsi) of the equal-slope
+  condition ``dZ_wheel/dy = dZ_rail/dy`` with the exact spline kernels. The
+  lowest refined minimum is the contact point; the next one, if its gap exceeds
+  the lowest by less than ``second_point_gap``, is the second point of a
+  two-point contact (typically the flange).
 * Rigid contact of both wheels (:meth:`ContactGeometry.solve`): at given lateral
   shift and yaw, the lowest gaps ``m_left(roll)`` and ``m_right(roll)`` at
-  ``z = 0`` depend on roll only; ``m_left - m_right`` increases with roll and
+  ``z = 0`` depend on roll only; ``m_left - m_right`` (increasing with roll
+  except on flanges steeper than ``atan(2 l0 / r0)``, see docs/geometry.md)
   is driven to zero by a safeguarded Newton iteration whose derivative comes
   from the envelope theorem (``dm/droll`` at the fixed contact point); then
   ``z = -m``.

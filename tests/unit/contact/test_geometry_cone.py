@@ -184,3 +184,14 @@ def test_evaluate_at_a_lifted_pose_reports_the_gap(cone_geometry):
     lifted = cone_geometry.evaluate(0.0, rest.vertical_position + 1e-3, 0.0)
     assert lifted.left.point.gap == pytest.approx(1e-3, abs=1e-12)
     assert lifted.right.point.gap == pytest.approx(1e-3, abs=1e-12)
+
+
+def test_wheel_profile_not_covering_the_contact_raises(cone_geometry):
+    """At 45 mm the left contact would lie 45 mm inside the tape circle, past the profile's end."""
+    with pytest.raises(ContactError, match=r"45 mm, left wheel: .*wheel profile does not cover"):
+        cone_geometry.solve(0.045)
+
+
+def test_wheelset_off_the_track_raises(cone_geometry):
+    with pytest.raises(ContactError, match=r"200 mm, right wheel: .*cannot touch"):
+        cone_geometry.evaluate(0.2, 0.45, 0.0)

@@ -465,6 +465,12 @@ class ContactPoint:
     rail_curvature_lateral: float
     gap: float
 
+    @property
+    def rail_position(self) -> tuple[float, float, float]:
+        """The rail point under the wheel point, track frame (m): ``gap`` below it."""
+        x, y, z = self.position
+        return (x, y, z - self.gap)
+
     @classmethod
     def _from_row(cls, side: Side, row: np.ndarray) -> ContactPoint:
         return cls(

@@ -184,6 +184,11 @@ def test_evaluate_at_a_lifted_pose_reports_the_gap(cone_geometry):
     lifted = cone_geometry.evaluate(0.0, rest.vertical_position + 1e-3, 0.0)
     assert lifted.left.point.gap == pytest.approx(1e-3, abs=1e-12)
     assert lifted.right.point.gap == pytest.approx(1e-3, abs=1e-12)
+    # The rail point is on the circular head, 1 mm under the wheel point.
+    _, y, z = lifted.left.point.rail_position
+    centre = cone_geometry.track.placement(2).lateral_offset
+    assert z == pytest.approx(np.sqrt(RAIL_RADIUS**2 - (y - centre) ** 2) - RAIL_RADIUS, abs=1e-12)
+    assert lifted.left.point.position[2] - z == pytest.approx(1e-3, abs=1e-12)
 
 
 def test_wheel_profile_not_covering_the_contact_raises(cone_geometry):

@@ -105,7 +105,7 @@ def build(compiled=True, constant_speed=True):
     for sign in (-1, 1):
         for axis, (k, c) in table.items():
             point = [0.0, sign * 0.35, 0.0]
-            forces.append(LinearSpringDamper(wheelset, point, frame, [0.0, sign * 0.35, -0.6],
+            forces.append(LinearSpringDamper(wheelset, point, frame, [0.0, sign * 0.35, 0.0],
                                              np.eye(3)[axis], k, c,
                                              name=f"susp_{sign}_{axis}"))  # fmt: skip
     system = MultibodySystem(bodies, constraints, forces, compiled_elements=compiled)

@@ -27,6 +27,7 @@ from raildyn.multibody import constraint_kernels as ck
 from raildyn.multibody.kernels import (
     body_mass_block,
     body_quadratic_velocity,
+    dot,
     point_force_generalized,
     point_position,
     point_velocity,
@@ -54,8 +55,8 @@ def spring_damper_local(qi, qdi, qj, qdj, params, j_is_ground):
     else:
         r_j = point_position(qj, u_j)
         v_j = point_velocity(qj, qdj, u_j)
-    extension = d @ (r_i - r_j) - params[11]
-    rate = d @ (v_i - v_j)
+    extension = dot(d, r_i - r_j) - params[11]
+    rate = dot(d, v_i - v_j)
     force = -(params[9] * extension + params[10] * rate) * d
     out_i = point_force_generalized(qi[3:7], u_i, force)
     if j_is_ground:

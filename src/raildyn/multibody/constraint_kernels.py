@@ -17,7 +17,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from raildyn.multibody.kernels import rotated_vector_jacobian, rotation_h
+from raildyn.multibody.kernels import dot, mtv, mv, rotate, rotated_vector_jacobian, rotation_h
 
 # Type codes of the batched assembly (raildyn.multibody.assembly).
 EULER_NORM = 0
@@ -36,11 +36,11 @@ def euler_norm_blocks(q7: np.ndarray, qd7: np.ndarray):
     th = q7[3:7]
     thd = qd7[3:7]
     c = np.empty(1)
-    c[0] = th @ th - 1.0
+    c[0] = dot(th, th) - 1.0
     cq = np.zeros((1, 7))
     cq[0, 3:7] = 2.0 * th
     qd = np.empty(1)
-    qd[0] = -2.0 * (thd @ thd)
+    qd[0] = -2.0 * dot(thd, thd)
     return c, cq, np.zeros(1), qd
 
 
@@ -61,7 +61,7 @@ def fixed_to_ground_blocks(q7: np.ndarray, position: np.ndarray, orientation: np
     gb0[2, 0], gb0[2, 1], gb0[2, 2], gb0[2, 3] = -e3, e2, -e1, e0
     c = np.empty(6)
     c[0:3] = q7[0:3] - position
-    c[3:6] = gb0 @ q7[3:7]
+    c[3:6] = mv(gb0, q7[3:7])
     cq = np.zeros((6, 7))
     for k in range(3):
         cq[k, k] = 1.0
@@ -86,27 +86,27 @@ def rotation_lock_blocks(
     relative rotation about ``u_i x v_j``. Example: the bogie-frame pitch lock
     is body ``x`` perpendicular to inertial ``z``.
     """
-    a_i = rotation_h(qi[3:7]) @ axis_i
+    a_i = rotate(qi[3:7], axis_i)
     jac_i = rotated_vector_jacobian(qi[3:7], axis_i)
-    ad_i = jac_i @ qdi[3:7]
-    quad_i = 2.0 * (rotation_h(qdi[3:7]) @ axis_i)
+    ad_i = mv(jac_i, qdi[3:7])
+    quad_i = 2.0 * (rotate(qdi[3:7], axis_i))
     if j_is_ground:
         a_j = axis_j.copy()
         ad_j = np.zeros(3)
         quad_j = np.zeros(3)
         cq = np.zeros((1, 7))
     else:
-        a_j = rotation_h(qj[3:7]) @ axis_j
+        a_j = rotate(qj[3:7], axis_j)
         jac_j = rotated_vector_jacobian(qj[3:7], axis_j)
-        ad_j = jac_j @ qdj[3:7]
-        quad_j = 2.0 * (rotation_h(qdj[3:7]) @ axis_j)
+        ad_j = mv(jac_j, qdj[3:7])
+        quad_j = 2.0 * (rotate(qdj[3:7], axis_j))
         cq = np.zeros((1, 14))
-        cq[0, 10:14] = a_i @ jac_j
-    cq[0, 3:7] = a_j @ jac_i
+        cq[0, 10:14] = mtv(jac_j, a_i)
+    cq[0, 3:7] = mtv(jac_i, a_j)
     c = np.empty(1)
-    c[0] = a_j @ a_i
+    c[0] = dot(a_j, a_i)
     qd = np.empty(1)
-    qd[0] = -(quad_j @ a_i + 2.0 * (ad_j @ ad_i) + a_j @ quad_i)
+    qd[0] = -(dot(quad_j, a_i) + 2.0 * dot(ad_j, ad_i) + dot(a_j, quad_i))
     return c, cq, np.zeros(1), qd
 
 
@@ -124,18 +124,18 @@ def spherical_joint_blocks(
 
     With ``j`` ground, ``point_j`` is the fixed inertial point.
     """
-    c = qi[0:3] + rotation_h(qi[3:7]) @ point_i
-    qd = -2.0 * (rotation_h(qdi[3:7]) @ point_i)
+    c = qi[0:3] + rotate(qi[3:7], point_i)
+    qd = -2.0 * (rotate(qdi[3:7], point_i))
     if j_is_ground:
         cq = np.zeros((3, 7))
         c = c - point_j
     else:
         cq = np.zeros((3, 14))
-        c = c - qj[0:3] - rotation_h(qj[3:7]) @ point_j
+        c = c - qj[0:3] - rotate(qj[3:7], point_j)
         for k in range(3):
             cq[k, 7 + k] = -1.0
         cq[:, 10:14] = -rotated_vector_jacobian(qj[3:7], point_j)
-        qd = qd + 2.0 * (rotation_h(qdj[3:7]) @ point_j)
+        qd = qd + 2.0 * (rotate(qdj[3:7], point_j))
     for k in range(3):
         cq[k, k] = 1.0
     cq[:, 3:7] = rotated_vector_jacobian(qi[3:7], point_i)
@@ -151,9 +151,49 @@ def prescribed_velocity_blocks(
     Rheonomic (Shabana sec. 3.6, driving constraints): ``C_t = -V``, ``C_tt = 0``, ``Q_d = 0``.
     """
     c = np.empty(1)
-    c[0] = direction @ q7[0:3] - initial_position - speed * t
+    c[0] = dot(direction, q7[0:3]) - initial_position - speed * t
     cq = np.zeros((1, 7))
     cq[0, 0:3] = direction
     ct = np.empty(1)
     ct[0] = -speed
     return c, cq, ct, np.zeros(1)
+
+
+@numba.njit(cache=True)
+def point_on_surface_blocks(qi, qdi, point_i, qj, qdj, x, x_s, x_ss, s_dot, j_is_ground):
+    """Point ``u_i`` of body ``i`` on the surface ``x(s)`` of body ``j`` (or ground).
+
+    ``C = R_i + A_i u_i - R_j - A_j x(s)``; ``x_s`` (3, n_s) and ``x_ss``
+    (3, n_s, n_s) are the surface's first and second derivatives at ``s``.
+    Returns ``(C, C_q, C_s, C_t, Q_d)`` with
+    ``Q_d = -[2 A_i(theta_i_dot) u_i - 2 A_j(theta_j_dot) x
+    - 2 (d(A_j x_s)/d theta_j theta_j_dot) s_dot - A_j x_ss[s_dot, s_dot]]``.
+    """
+    ns = s_dot.size
+    c = qi[0:3] + rotate(qi[3:7], point_i)
+    qdd = -2.0 * (rotate(qdi[3:7], point_i))
+    curv = np.zeros(3)
+    for a in range(ns):
+        for b in range(ns):
+            curv += x_ss[:, a, b] * (s_dot[a] * s_dot[b])
+    if j_is_ground:
+        cq = np.zeros((3, 7))
+        c = c - x
+        cs = -x_s
+        qdd = qdd + curv
+    else:
+        cq = np.zeros((3, 14))
+        a_j = rotation_h(qj[3:7])
+        c = c - qj[0:3] - mv(a_j, x)
+        for k in range(3):
+            cq[k, 7 + k] = -1.0
+        cq[:, 10:14] = -rotated_vector_jacobian(qj[3:7], x)
+        cs = -(a_j @ x_s)
+        qdd = qdd + 2.0 * rotate(qdj[3:7], x) + mv(a_j, curv)
+        for a in range(ns):
+            col = x_s[:, a].copy()
+            qdd = qdd + 2.0 * s_dot[a] * mv(rotated_vector_jacobian(qj[3:7], col), qdj[3:7])
+    for k in range(3):
+        cq[k, k] = 1.0
+    cq[:, 3:7] = rotated_vector_jacobian(qi[3:7], point_i)
+    return c, cq, cs, np.zeros(3), qdd

@@ -37,7 +37,6 @@ import numpy as np
 from raildyn.errors import ParameterError
 from raildyn.multibody import constraint_kernels as ck
 from raildyn.multibody.bodies import RigidBody
-from raildyn.multibody.kernels import rotated_vector_jacobian, rotation_h
 
 _DUMMY7 = np.zeros(7)
 
@@ -336,32 +335,18 @@ class PointOnSurface(Constraint):
     def blocks(self, q, s, qd, sd, t):
         q = np.asarray(q, float)
         qd = np.asarray(qd, float)
-        s = np.asarray(s, float)
-        sd = np.asarray(sd, float)
         ns = self.n_surface_parameters
-        x, x_s, x_ss = self.surface(s)
-        x_s = np.asarray(x_s, float).reshape(3, ns)
-        x_ss = np.asarray(x_ss, float).reshape(3, ns, ns)
-        th_i, thd_i = q[3:7], qd[3:7]
-        c = q[0:3] + rotation_h(th_i) @ self.point
-        qdd = -2.0 * (rotation_h(thd_i) @ self.point)
-        cq = np.zeros((3, 7 * len(self.bodies)))
-        cq[:, 0:3] = np.eye(3)
-        cq[:, 3:7] = rotated_vector_jacobian(th_i, self.point)
-        if len(self.bodies) == 1:
-            a_j = np.eye(3)
-            c = c - x
-            ad_j_xs = np.zeros((3, ns))
-        else:
-            th_j, thd_j = q[10:14], qd[10:14]
-            a_j = rotation_h(th_j)
-            c = c - q[7:10] - a_j @ x
-            cq[:, 7:10] = -np.eye(3)
-            cq[:, 10:14] = -rotated_vector_jacobian(th_j, np.asarray(x, float))
-            qdd = qdd + 2.0 * (rotation_h(thd_j) @ x)
-            ad_j_xs = np.empty((3, ns))
-            for k in range(ns):
-                ad_j_xs[:, k] = rotated_vector_jacobian(th_j, x_s[:, k].copy()) @ thd_j
-        cs = -a_j @ x_s
-        qdd = qdd + 2.0 * (ad_j_xs @ sd) + a_j @ np.einsum("ikl,k,l->i", x_ss, sd, sd)
-        return c, cq, cs, np.zeros(3), qdd
+        x, x_s, x_ss = self.surface(np.asarray(s, float))
+        ground = len(self.bodies) == 1
+        return ck.point_on_surface_blocks(
+            q[0:7],
+            qd[0:7],
+            self.point,
+            _DUMMY7 if ground else q[7:14],
+            _DUMMY7 if ground else qd[7:14],
+            np.asarray(x, float).reshape(3),
+            np.ascontiguousarray(x_s, dtype=float).reshape(3, ns),
+            np.ascontiguousarray(x_ss, dtype=float).reshape(3, ns, ns),
+            np.asarray(sd, float).reshape(ns),
+            ground,
+        )

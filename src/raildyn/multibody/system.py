@@ -62,6 +62,10 @@ class MultibodySystem:
     baumgarte
         Optional ``(alpha, beta)`` (1/s): ``Q_d - 2 alpha C_dot - beta^2 C``
         (Baumgarte 1972) added to the acceleration equations.
+    compiled_elements
+        Evaluate built-in constraints and forces in the batched compiled kernel
+        (default). ``False`` sends every element through its Python object
+        (same results; kept for the before/after benchmark and for debugging).
     """
 
     def __init__(
@@ -74,6 +78,7 @@ class MultibodySystem:
         fixed_point_tolerance: float = 1e-10,
         fixed_point_iterations: int = 20,
         baumgarte: tuple[float, float] | None = None,
+        compiled_elements: bool = True,
     ):
         self.bodies: list[RigidBody] = list(bodies)
         if len({id(b) for b in self.bodies}) != len(self.bodies):
@@ -97,6 +102,7 @@ class MultibodySystem:
                 raise ParameterError("baumgarte", baumgarte, "alpha and beta must be >= 0")
             baumgarte = (alpha, beta)
         self.baumgarte = baumgarte
+        self.compiled_elements = bool(compiled_elements)
         self.lagged_multipliers: np.ndarray | None = None
         self.fixed_point_counts = [0, 0]  # [solves, iterations] for diagnostics
         self._finalized = False
@@ -157,8 +163,9 @@ class MultibodySystem:
             dup = sorted({n for n in names if names.count(n) > 1})
             raise ParameterError("constraint.name", dup, "constraint names must be unique")
         # compiled tables
-        compiled = [c for c in self.constraints if c.kernel_code is not None]
-        self._python_constraints = [c for c in self.constraints if c.kernel_code is None]
+        use = self.compiled_elements
+        compiled = [c for c in self.constraints if use and c.kernel_code is not None]
+        self._python_constraints = [c for c in self.constraints if c not in compiled]
         self._con_codes = np.array([c.kernel_code for c in compiled], dtype=np.int64)
         self._con_bi = np.array([self.body_index(c.bodies[0]) for c in compiled], dtype=np.int64)
         self._con_bj = np.array(
@@ -167,8 +174,8 @@ class MultibodySystem:
         )
         self._con_params = np.array([c.kernel_parameters() for c in compiled]).reshape(-1, 12)
         self._con_rows = np.array([self._row_slices[id(c)].start for c in compiled], np.int64)
-        compiled_f = [f for f in self.forces if f.kernel_code is not None]
-        self._python_forces = [f for f in self.forces if f.kernel_code is None]
+        compiled_f = [f for f in self.forces if use and f.kernel_code is not None]
+        self._python_forces = [f for f in self.forces if f not in compiled_f]
         self._frc_codes = np.array([f.kernel_code for f in compiled_f], dtype=np.int64)
         self._frc_bi = np.array([self.body_index(f.bodies[0]) for f in compiled_f], np.int64)
         self._frc_bj = np.array(
@@ -195,9 +202,17 @@ class MultibodySystem:
         for c in self._python_constraints:
             rows = np.arange(self._row_slices[id(c)].start, self._row_slices[id(c)].stop)
             ss = self._surface_slices[id(c)]
-            self._python_scatter.append(
-                (c, self._columns[id(c)], np.arange(ss.start, ss.stop), rows)
+            cols = self._columns[id(c)]
+            scols = np.arange(ss.start, ss.stop)
+            grows = rows + self.n_qs
+            # index tuples built once: the scatter is then one fancy assignment per block
+            index = (
+                np.ix_(grows, cols),
+                np.ix_(cols, grows),
+                np.ix_(grows, scols + self.n_q),
+                np.ix_(scols + self.n_q, grows),
             )
+            self._python_scatter.append((c, cols, scols, rows, grows, index))
         self._finalized = True
 
     def _ready(self):
@@ -286,14 +301,13 @@ class MultibodySystem:
             self.n_qs, aug, rhs, self._residual, self._time_derivative,
         )  # fmt: skip
         n_q, n_qs = self.n_q, self.n_qs
-        for c, cols, scols, rows in self._python_scatter:
+        for c, cols, scols, rows, grows, index in self._python_scatter:
             c_val, cq, cs, ct, qdd = c.blocks(q[cols], s[scols], qd[cols], sd[scols], t)
-            grows = rows + n_qs
-            aug[np.ix_(grows, cols)] = cq
-            aug[np.ix_(cols, grows)] = np.transpose(cq)
+            aug[index[0]] = cq
+            aug[index[1]] = cq.T
             if scols.size:
-                aug[np.ix_(grows, scols + n_q)] = cs
-                aug[np.ix_(scols + n_q, grows)] = np.transpose(cs)
+                aug[index[2]] = cs
+                aug[index[3]] = cs.T
             self._residual[rows] = c_val
             self._time_derivative[rows] = ct
             rhs[grows] = qdd

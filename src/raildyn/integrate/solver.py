@@ -261,7 +261,14 @@ def simulate(
             y_new = solver.y
             if not np.all(np.isfinite(y_new)):
                 raise IntegrationError(t_new, "the state became non-finite")
-            dense = solver.dense_output()
+            # dense output costs extra stages (3 for DOP853): build it only when needed
+            dense_cache = []
+
+            def dense(tt, _cache=dense_cache, _solver=solver):
+                if not _cache:
+                    _cache.append(_solver.dense_output())
+                return _cache[0](tt)
+
             # events
             stop_at = None
             g_new = [ev(t_new, y_new) for ev in events]

@@ -240,3 +240,34 @@ def test_rotated_ground_orientation_is_held():
     np.testing.assert_allclose(qdd, 0.0, atol=1e-12)
     # the ground reaction carries the weight: -C_q^T lambda = -Q  ->  lambda_z = -m g
     assert lam[1 + 2] == pytest.approx(-50.0 * 9.81, rel=1e-12)
+
+
+def test_compiled_assembly_equals_the_object_path():
+    """The batched kernel and the per-object Python path give the same augmented system."""
+    rng = np.random.default_rng(7)
+
+    def build(compiled):
+        a = RigidBody("a", 2.0, [1.0, 1.5, 2.0], initial_position=[0, 0.35, 0])
+        b = RigidBody("b", 5.0, [3.0, 2.0, 4.0], initial_position=[0.1, 0.0, 0.5])
+        constraints = [
+            RotationLock(b, [1, 0, 0], [0, 0, 1], name="pitch"),
+            RotationLock(a, [0, 1, 0], [1, 0, 0], other=b, name="rel"),
+            PrescribedVelocity(a, 25.0),
+        ]
+        forces = [
+            Gravity(a),
+            Gravity(b),
+            LinearSpringDamper(a, [0, 0.1, 0], b, [0, 0.35, -0.2], [0, 0, 1], 5e4, 4e3),
+            AxisTorque(a, [0, 1, 0], 100.0, reaction_body=b),
+        ]
+        return MultibodySystem([a, b], constraints, forces, compiled_elements=compiled)
+
+    fast, slow = build(True), build(False)
+    q = np.concatenate(
+        (rng.normal(size=3), unit(rng.normal(size=4)), rng.normal(size=3), unit(rng.normal(size=4)))
+    )
+    qd = rng.normal(size=14)
+    aug_fast, rhs_fast = (x.copy() for x in fast.assemble(0.3, q, np.zeros(0), qd, np.zeros(0)))
+    aug_slow, rhs_slow = slow.assemble(0.3, q, np.zeros(0), qd, np.zeros(0))
+    np.testing.assert_allclose(aug_fast, aug_slow, rtol=1e-13, atol=1e-12)
+    np.testing.assert_allclose(rhs_fast, rhs_slow, rtol=1e-12, atol=1e-9)

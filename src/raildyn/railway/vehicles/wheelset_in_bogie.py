@@ -75,6 +75,21 @@ class WheelsetInBogie:
     torque: Callable[[float], float] | None
     irregularities: dict[Side, Irregularity] = field(default_factory=dict)
     static_pose: tuple[np.ndarray, np.ndarray] | None = None
+    options: dict = field(default_factory=dict)
+
+    def rebuild(self, **changes) -> WheelsetInBogie:
+        """A new model with the same construction arguments except ``changes``.
+
+        Accepts the keywords of :func:`wheelset_in_bogie` (e.g. ``constant_speed``,
+        ``torque``, ``irregularities``, ``friction``). The static equilibrium is
+        reused when only the running conditions change.
+        """
+        options = {**self.options, **changes}
+        model = wheelset_in_bogie(**options)
+        running = {"constant_speed", "torque", "multiplier_coupling"}
+        if set(changes) <= running:
+            model.static_pose = self.static_pose
+        return model
 
     # -- reports ---------------------------------------------------------------------
     def dof_report(self) -> dict:
@@ -341,6 +356,18 @@ def wheelset_in_bogie(
     """
     from raildyn.railway.reference_case import reference_track, reference_wheelset_profiles
 
+    options = {
+        "parameters": parameters,
+        "track": track,
+        "wheelset_profiles": wheelset_profiles,
+        "creep_model": creep_model,
+        "creep_condition": creep_condition,
+        "constant_speed": constant_speed,
+        "torque": torque,
+        "irregularities": irregularities,
+        "multiplier_coupling": multiplier_coupling,
+        **parameter_changes,
+    }
     parameters = parameters or WheelsetInBogieParameters()
     if parameter_changes:
         parameters = parameters.with_changes(**parameter_changes)
@@ -350,7 +377,7 @@ def wheelset_in_bogie(
         raise ParameterError("constant_speed", constant_speed, "must be a finite speed >= 0 m/s")
     friction = parameters.friction if creep_condition is None else None
     creep = make_creep_model(creep_model, condition=creep_condition, friction=friction)
-    return _assemble(
+    model = _assemble(
         parameters,
         track,
         wheelset_profiles,
@@ -361,3 +388,5 @@ def wheelset_in_bogie(
         torque,
         multiplier_coupling=multiplier_coupling,
     )
+    model.options = options
+    return model

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from _timing import per_call
 
 from raildyn.contact.creep import Fastsim, Friction, Polach
 from raildyn.contact.creep.fastsim import fastsim_kernel, kalker_flexibilities
@@ -28,17 +29,6 @@ from raildyn.contact.normal import ContactEllipse, Material, hertz_kernel
 LOAD, A, B = 54936.0, 5.643e-3, 4.474e-3
 STEEL = Material()
 G, NU = STEEL.shear_modulus, STEEL.poisson_ratio
-
-
-def per_call(function, repeats: int) -> float:
-    """Best of 5 runs of ``repeats`` calls: seconds per call."""
-    best = float("inf")
-    for _ in range(5):
-        start = time.perf_counter()
-        for _ in range(repeats):
-            function()
-        best = min(best, (time.perf_counter() - start) / repeats)
-    return best
 
 
 @numba.njit(cache=True)

@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import json
 import platform
-import time
 from pathlib import Path
 
 import numpy as np
+from _timing import per_call
 
 from raildyn.contact.geometry import ContactGeometry
 from raildyn.contact.layout import Track, WheelsetProfiles
@@ -28,17 +28,6 @@ from raildyn.profiles import library
 from raildyn.railway.reference_case import reference_track, reference_wheelset_profiles
 
 RESULTS = Path(__file__).resolve().parent / "results" / "geometry.json"
-
-
-def per_call(function, repeats: int) -> float:
-    """Best of 5 runs of ``repeats`` calls: seconds per call."""
-    best = float("inf")
-    for _ in range(5):
-        start = time.perf_counter()
-        for _ in range(repeats):
-            function()
-        best = min(best, (time.perf_counter() - start) / repeats)
-    return best
 
 
 def manchester() -> ContactGeometry:

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from _timing import per_call
 
 from raildyn.multibody.bodies import RigidBody
 from raildyn.multibody.kernels import g_mat
@@ -31,17 +32,6 @@ from raildyn.railway.wheel_rail import (
     static_contact,
     wheelset_contacts,
 )
-
-
-def per_call(function, repeats: int) -> float:
-    """Best of 5 runs of ``repeats`` calls: seconds per call."""
-    best = float("inf")
-    for _ in range(5):
-        start = time.perf_counter()
-        for _ in range(repeats):
-            function()
-        best = min(best, (time.perf_counter() - start) / repeats)
-    return best
 
 
 @numba.njit(cache=True)

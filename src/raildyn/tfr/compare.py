@@ -269,7 +269,7 @@ def rigid_rolling_speed(config, t_end: float) -> tuple[np.ndarray, np.ndarray]:
 def run_inertial(config) -> tuple[Results | None, str]:
     """Run the scenario in the inertial-frame model, or say why that is not possible."""
     try:
-        import raildyn.simulate as simulate_module
+        import raildyn.simulation as simulate_module
     except ImportError as exc:
         return None, f"inertial-frame model not available yet ({exc})"
     for name in ("run_scenario", "simulate_scenario"):
@@ -279,7 +279,7 @@ def run_inertial(config) -> tuple[Results | None, str]:
                 return runner(config), ""
             except RaildynError as exc:
                 return getattr(exc, "results", None), f"inertial-frame run failed: {exc}"
-    return None, "raildyn.simulate has no run_scenario(config); inertial-frame run skipped"
+    return None, "raildyn.simulation has no run_scenario(config); inertial-frame run skipped"
 
 
 def _amplitude(values: np.ndarray, time: np.ndarray, after: float) -> float:

@@ -1,0 +1,461 @@
+"""Scenario objects: what drives a run of a vehicle model (speed, torque, disturbance).
+
+A scenario is kept apart from the model (as PyBaMM keeps the experiment apart
+from the model): :meth:`configure` returns a copy of the model with the running
+conditions of the scenario (prescribed speed or axle torque, track irregularity,
+friction), :attr:`initial_speed` is the forward speed (m/s) of the initial
+state, and :meth:`events` lists the event functions the run should watch.
+
+Disturbances are lateral track alignment irregularities: both rails move
+together by the same ``d(x)`` (:mod:`raildyn.railway.irregularities`).
+
+* :class:`LateralKink`: the track shifts sideways by ``amplitude`` over
+  ``length`` (a C3 smooth ramp), starting at track ``x = at``.
+* :class:`LateralBump`: a (1 - cos)^2 bump of peak ``amplitude`` over ``length``.
+
+Scenarios (reference thesis ch. 4; ``shared/reference/reference_case.md``):
+
+* :class:`ConstantSpeed`: the wheelset's forward speed is prescribed (8 DOF);
+  the reference runs are 15, 25 and 30 m/s with a lateral kink.
+* :class:`TorqueSequence`: a torque about the axle, piecewise linear in time,
+  its reaction on the bogie frame, from ``initial_speed`` (9 DOF).
+* :class:`HeavyBraking`: a brake torque step (25 kN m at 2 s from 25 m/s in
+  the thesis) with a given friction coefficient; the run stops when the wheel
+  locks (spin speed down to ``lock_spin_speed``).
+
+Every class also builds from the matching section of a scenario file
+(:mod:`raildyn.scenarios.config`) with :func:`scenario_from_config`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from raildyn.conventions import SIDES
+from raildyn.errors import ParameterError, ScenarioError, require_positive
+from raildyn.railway import irregularities as irr
+
+#: Length (m) over which a kink builds up when none is given (as in the example file).
+DEFAULT_KINK_LENGTH = 2.0
+
+#: Spin speed (rad/s) below which the wheel counts as locked. The wheelset rolls at
+#: about 59 rad/s at 25 m/s; 0.1 rad/s is a creepage of order 1e-3 short of a full
+#: skid, so "time to lock" does not depend on how the solver approaches zero.
+DEFAULT_LOCK_SPIN_SPEED = 0.1
+
+
+def _finite(name: str, value) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, value, "must be a number") from None
+    if not np.isfinite(number):
+        raise ParameterError(name, value, "must be finite")
+    return number
+
+
+def _speed(name: str, value) -> float:
+    speed = _finite(name, value)
+    if speed <= 0.0:
+        raise ParameterError(name, value, "must be a forward speed > 0 m/s")
+    return speed
+
+
+# ------------------------------------------------------------------ disturbances
+@dataclass(frozen=True)
+class LateralKink:
+    """A lateral kink of the track alignment: both rails shift by ``amplitude``.
+
+    Parameters
+    ----------
+    amplitude
+        Final lateral shift (m), positive to the left (track ``+y``).
+    at
+        Track coordinate ``x`` (m) where the shift begins.
+    length
+        Length (m) over which it builds up (degree-7 smoothstep,
+        :class:`raildyn.railway.irregularities.LateralRamp`).
+    """
+
+    amplitude: float
+    at: float
+    length: float = DEFAULT_KINK_LENGTH
+
+    def __post_init__(self) -> None:
+        if _finite("disturbance.amplitude", self.amplitude) == 0.0:
+            raise ParameterError("disturbance.amplitude", self.amplitude, "must not be 0")
+        _finite("disturbance.at", self.at)
+        require_positive("disturbance.length", self.length)
+
+    def irregularity(self) -> irr.Irregularity:
+        """The rail irregularity ``d(x)`` (m), the same on both rails."""
+        return irr.LateralRamp(self.amplitude, self.at, self.length)
+
+    def irregularities(self) -> dict:
+        """``{Side: Irregularity}`` for the model: both rails move together."""
+        shape = self.irregularity()
+        return {side: shape for side in SIDES}
+
+    @property
+    def equilibrium(self) -> float:
+        """Track lateral position (m) after the disturbance, about which the wheelset settles."""
+        return float(self.amplitude)
+
+    def describe(self) -> str:
+        return (
+            f"lateral kink {self.amplitude * 1e3:g} mm over {self.length:g} m at x = {self.at:g} m"
+        )
+
+
+@dataclass(frozen=True)
+class LateralBump:
+    """A lateral bump of the track alignment: ``d(x) = a/4 (1 - cos(2 pi xi))^2``.
+
+    Parameters
+    ----------
+    amplitude
+        Peak lateral displacement (m) at mid-length, positive to the left.
+    at
+        Track coordinate ``x`` (m) where the bump begins.
+    length
+        Length (m) of the bump.
+    """
+
+    amplitude: float
+    at: float
+    length: float
+
+    def __post_init__(self) -> None:
+        if _finite("disturbance.amplitude", self.amplitude) == 0.0:
+            raise ParameterError("disturbance.amplitude", self.amplitude, "must not be 0")
+        _finite("disturbance.at", self.at)
+        require_positive("disturbance.length", self.length)
+
+    def irregularity(self) -> irr.Irregularity:
+        return irr.LateralBump(self.amplitude, self.at, self.length)
+
+    def irregularities(self) -> dict:
+        shape = self.irregularity()
+        return {side: shape for side in SIDES}
+
+    @property
+    def equilibrium(self) -> float:
+        return 0.0
+
+    def describe(self) -> str:
+        return (
+            f"lateral bump {self.amplitude * 1e3:g} mm over {self.length:g} m at x = {self.at:g} m"
+        )
+
+
+Disturbance = LateralKink | LateralBump
+
+
+def _check_disturbance(disturbance) -> None:
+    if disturbance is not None and not isinstance(disturbance, LateralKink | LateralBump):
+        raise ParameterError(
+            "disturbance", disturbance, "must be None, a LateralKink or a LateralBump"
+        )
+
+
+def _with_running_conditions(model, disturbance, **changes):
+    """``model.rebuild(...)`` with the disturbance and ``changes``, keeping the static pose.
+
+    The static equilibrium is that of the wheelset at rest at ``x = 0``: it does not
+    depend on the friction coefficient (no creep force at rest) nor on a
+    disturbance that starts ahead of the wheels, so the cached pose is carried
+    over in those cases instead of being solved again.
+    """
+    irregularities = disturbance.irregularities() if disturbance is not None else {}
+    new = model.rebuild(irregularities=irregularities, **changes)
+    starts_ahead = disturbance is None or disturbance.at > 1.0  # wheel contact patch << 1 m
+    if (
+        new.static_pose is None
+        and starts_ahead
+        and set(changes)
+        <= {
+            "constant_speed",
+            "torque",
+            "friction",
+        }
+    ):
+        if model.static_pose is None:
+            model.static_state()
+        new.static_pose = model.static_pose
+    return new
+
+
+# --------------------------------------------------------------------- torque
+@dataclass(frozen=True)
+class PiecewiseLinearTorque:
+    """Torque (N m) against time (s), linear between points ``[(t, M), ...]``.
+
+    Two points at the same time make a step (right-continuous: at the step time
+    the later value holds); before the first and after the last point the value
+    of that point is kept. Same rule as
+    :meth:`raildyn.scenarios.config.TorqueSequenceScenario.torque_at`.
+    """
+
+    points: tuple[tuple[float, float], ...]
+
+    def __post_init__(self) -> None:
+        if len(self.points) == 0:
+            raise ParameterError("points", self.points, "needs at least one [time, torque] point")
+        previous = -np.inf
+        for k, point in enumerate(self.points):
+            if len(point) != 2:
+                raise ParameterError(f"points[{k}]", point, "must be a (time, torque) pair")
+            time = _finite(f"points[{k}].time", point[0])
+            _finite(f"points[{k}].torque", point[1])
+            if time < previous:
+                raise ParameterError(
+                    f"points[{k}].time", time, f"before the previous point's {previous} s"
+                )
+            if k >= 2 and time == self.points[k - 1][0] == self.points[k - 2][0]:
+                raise ParameterError(f"points[{k}].time", time, "three points at one time")
+            previous = time
+
+    def __call__(self, time: float) -> float:
+        times = [p[0] for p in self.points]
+        if time < times[0]:
+            return float(self.points[0][1])
+        last = max(k for k, t in enumerate(times) if t <= time)
+        if last == len(times) - 1:
+            return float(self.points[-1][1])
+        (t0, m0), (t1, m1) = self.points[last], self.points[last + 1]
+        return float(m0 + (m1 - m0) * (time - t0) / (t1 - t0))
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times (s) where the torque has a kink or a step (integrate across them with care)."""
+        return tuple(sorted({float(p[0]) for p in self.points}))
+
+
+# ------------------------------------------------------------------ scenarios
+@dataclass(frozen=True)
+class ConstantSpeed:
+    """The wheelset's forward speed is held at ``speed`` (m/s); optional lateral disturbance.
+
+    Parameters
+    ----------
+    speed
+        Prescribed forward speed of the wheelset (m/s), > 0.
+    disturbance
+        :class:`LateralKink`, :class:`LateralBump` or ``None`` (a perfect track).
+    """
+
+    speed: float
+    disturbance: Disturbance | None = None
+
+    def __post_init__(self) -> None:
+        _speed("speed", self.speed)
+        _check_disturbance(self.disturbance)
+
+    @property
+    def initial_speed(self) -> float:
+        return float(self.speed)
+
+    def configure(self, model):
+        """The model with the speed constraint and the disturbance (8 DOF)."""
+        return _with_running_conditions(
+            model, self.disturbance, constant_speed=float(self.speed), torque=None
+        )
+
+    def events(self, model) -> list:
+        return []
+
+    def torque(self, time: float) -> float:
+        return 0.0
+
+    def describe(self) -> str:
+        extra = f", {self.disturbance.describe()}" if self.disturbance else ""
+        return f"constant speed {self.speed:g} m/s{extra}"
+
+
+@dataclass(frozen=True)
+class TorqueSequence:
+    """A piecewise-linear axle torque (reaction on the bogie frame) from ``initial_speed``.
+
+    Parameters
+    ----------
+    initial_speed
+        Forward speed (m/s) at the start, rolling without slip.
+    points
+        ``[(time (s), torque (N m)), ...]``, see :class:`PiecewiseLinearTorque`.
+        Positive torque drives forward (traction), negative brakes.
+    disturbance
+        Optional lateral track disturbance.
+    friction
+        Coefficient of friction for this run; ``None`` keeps the model's.
+    stop_at_lock
+        Stop the run when the wheel locks (spin speed down to ``lock_spin_speed``).
+    lock_spin_speed
+        Spin speed (rad/s) that counts as locked.
+    """
+
+    initial_speed: float
+    points: Sequence[tuple[float, float]]
+    disturbance: Disturbance | None = None
+    friction: float | None = None
+    stop_at_lock: bool = True
+    lock_spin_speed: float = DEFAULT_LOCK_SPIN_SPEED
+    torque: PiecewiseLinearTorque = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        _speed("initial_speed", self.initial_speed)
+        _check_disturbance(self.disturbance)
+        if self.friction is not None:
+            require_positive("friction", self.friction)
+        require_positive("lock_spin_speed", self.lock_spin_speed)
+        points = tuple((float(t), float(m)) for t, m in _pairs(self.points))
+        object.__setattr__(self, "points", points)
+        object.__setattr__(self, "torque", PiecewiseLinearTorque(points))
+
+    def configure(self, model):
+        """The model with the axle torque, the disturbance and the friction (9 DOF)."""
+        changes = {"constant_speed": None, "torque": self.torque}
+        if self.friction is not None:
+            changes["friction"] = float(self.friction)
+        return _with_running_conditions(model, self.disturbance, **changes)
+
+    def events(self, model) -> list:
+        """Wheel lock (spin speed falling to ``lock_spin_speed``) and the wheelset stopping.
+
+        Both are terminal: a constant brake torque on a locked wheel would turn it
+        backwards, which a friction brake does not do (the model's torque is a
+        function of time only).
+        """
+        from raildyn.integrate.events import angular_velocity_event, velocity_event
+
+        wheelset = model.bodies["wheelset"]
+        lock = angular_velocity_event(
+            model.system, wheelset, 1, self.lock_spin_speed, terminal=self.stop_at_lock,
+            direction=-1, name="wheel lock",
+        )  # fmt: skip
+        stop = velocity_event(
+            model.system, wheelset, 0, 0.0, terminal=True, direction=-1, name="wheelset stopped"
+        )
+        return [lock, stop]
+
+    def describe(self) -> str:
+        pts = ", ".join(f"[{t:g} s, {m:g} N m]" for t, m in self.points)
+        extra = f", {self.disturbance.describe()}" if self.disturbance else ""
+        mu = f", friction {self.friction:g}" if self.friction is not None else ""
+        return f"torque sequence from {self.initial_speed:g} m/s: {pts}{mu}{extra}"
+
+
+def _pairs(points) -> list:
+    try:
+        pairs = [tuple(p) for p in points]
+    except TypeError:
+        raise ParameterError("points", points, "must be a list of (time, torque) pairs") from None
+    for k, p in enumerate(pairs):
+        if len(p) != 2:
+            raise ParameterError(f"points[{k}]", p, "must be a (time, torque) pair")
+    if not pairs:
+        raise ParameterError("points", points, "needs at least one (time, torque) point")
+    return pairs
+
+
+def HeavyBraking(  # noqa: N802 - a scenario constructor, named like the classes
+    initial_speed: float = 25.0,
+    brake_torque: float = 25e3,
+    at: float = 2.0,
+    friction: float = 0.3,
+    disturbance: Disturbance | None = None,
+    lock_spin_speed: float = DEFAULT_LOCK_SPIN_SPEED,
+) -> TorqueSequence:
+    """Heavy braking: a brake torque step of ``brake_torque`` (N m) at ``at`` (s).
+
+    Thesis ch. 4: 25 kN m at 2 s from 25 m/s; with friction 0.3 the wheel
+    locks in about 1 s (adhesion allows about 14 kN m), with 0.1 in under
+    0.5 s. The run stops at the wheel lock.
+    """
+    brake = require_positive("brake_torque", brake_torque)
+    start = require_positive("at", at, allow_zero=True)
+    return TorqueSequence(
+        initial_speed, [(start, 0.0), (start, -brake)], disturbance=disturbance,
+        friction=friction, stop_at_lock=True, lock_spin_speed=lock_spin_speed,
+    )  # fmt: skip
+
+
+# ---------------------------------------------------------- reference presets
+def reference_disturbance() -> LateralKink:
+    """The disturbance of the reference runs: a 5 mm kink over 2 m at x = 20 m."""
+    return LateralKink(0.005, at=20.0, length=DEFAULT_KINK_LENGTH)
+
+
+def reference_traction_braking() -> TorqueSequence:
+    """+5000 N m for 15 s from 10 m/s, none until 21 s, -5000 N m from 21 to 31 s."""
+    return TorqueSequence(
+        10.0,
+        [(0.0, 5000.0), (15.0, 5000.0), (15.0, 0.0), (21.0, 0.0), (21.0, -5000.0),
+         (31.0, -5000.0), (31.0, 0.0)],
+    )  # fmt: skip
+
+
+def braking_from(speed: float = 32.0, at: float = 2.5, torque: float = 5000.0):
+    """Variable speed with the reference disturbance: a brake torque from ``at`` (s)."""
+    return TorqueSequence(
+        speed, [(at, 0.0), (at, -abs(torque))], disturbance=reference_disturbance()
+    )
+
+
+def traction_from(speed: float = 20.0, at: float = 2.5, torque: float = 5000.0):
+    """Variable speed with the reference disturbance: a traction torque from ``at`` (s)."""
+    return TorqueSequence(
+        speed, [(at, 0.0), (at, abs(torque))], disturbance=reference_disturbance()
+    )
+
+
+def reference_scenarios() -> dict:
+    """The thesis's runs (ch. 4) by name."""
+    kink = reference_disturbance()
+    return {
+        "constant_15": ConstantSpeed(15.0, kink),
+        "constant_25": ConstantSpeed(25.0, kink),
+        "constant_30": ConstantSpeed(30.0, kink),
+        "traction_braking": reference_traction_braking(),
+        "braking_from_32": braking_from(32.0),
+        "traction_from_20": traction_from(20.0),
+        "heavy_braking_mu_0.3": HeavyBraking(friction=0.3),
+        "heavy_braking_mu_0.1": HeavyBraking(friction=0.1),
+    }
+
+
+# ------------------------------------------------------------- scenario files
+def disturbance_from_config(section) -> Disturbance | None:
+    """A disturbance from ``[scenario.disturbance]`` of a scenario file."""
+    kind = getattr(section, "type", None)
+    if kind in (None, "none"):
+        return None
+    if kind == "kink":
+        return LateralKink(section.amplitude, at=section.position, length=section.length)
+    if kind == "bump":
+        return LateralBump(section.amplitude, at=section.position, length=section.length)
+    raise ScenarioError(f"scenario.disturbance.type = {kind!r}: unknown disturbance")
+
+
+def scenario_from_config(section, friction: float | None = None):
+    """A scenario object from ``[scenario]`` of a validated scenario file.
+
+    Objects of this module are returned unchanged, so every function taking a
+    scenario also takes a config section.
+    """
+    if isinstance(section, ConstantSpeed | TorqueSequence):
+        return section
+    kind = getattr(section, "type", None)
+    disturbance = disturbance_from_config(getattr(section, "disturbance", None))
+    if kind == "constant_speed":
+        return ConstantSpeed(section.speed, disturbance)
+    if kind == "torque_sequence":
+        return TorqueSequence(
+            section.initial_speed, [tuple(p) for p in section.torque], disturbance=disturbance,
+            friction=friction,
+        )  # fmt: skip
+    raise ScenarioError(
+        f"scenario.type = {kind!r}: not a scenario (constant_speed, torque_sequence)"
+    )

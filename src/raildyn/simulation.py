@@ -1,0 +1,382 @@
+"""Run a vehicle model through a scenario: ``raildyn.simulate(model, scenario, t_end)``.
+
+The run, in order:
+
+1. the scenario configures a copy of the model (speed constraint or axle
+   torque, track disturbance, friction): :meth:`ConstantSpeed.configure` etc.;
+2. the consistent initial state: static equilibrium, then rolling without
+   slip at the scenario's initial speed (:meth:`WheelsetInBogie.initial_state`);
+3. integration by :func:`raildyn.integrate.solver.simulate` in *chunks* of a
+   whole number of output intervals, each continuing from the last state of
+   the previous one. Between chunks the progress callback is called, and a
+   ``KeyboardInterrupt`` (Ctrl-C) stops the run cleanly: what was computed is
+   kept and marked partial with the cause ``"interrupted"``;
+4. the output variables (:mod:`raildyn.railway.vehicles.outputs`) as
+   :class:`raildyn.results.Results` (an :class:`xarray.Dataset` with names and
+   units), written atomically to netCDF and CSV when ``out`` is given.
+
+A failed integration raises :class:`~raildyn.errors.IntegrationError` naming the
+time and the cause; its ``results`` attribute holds the :class:`Results` up to
+that time (also written to ``out``).
+"""
+
+from __future__ import annotations
+
+import os
+import time as _time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from raildyn.errors import IntegrationError, ParameterError, ScenarioError
+from raildyn.results import Failure, Results
+from raildyn.scenarios.definitions import scenario_from_config
+
+#: Number of chunks a run is split into (progress updates and Ctrl-C checks), at most.
+CHUNKS = 200
+
+INTERRUPTED = "interrupted"
+"""Failure cause of a run stopped by Ctrl-C."""
+
+
+def _check_run(t_end, output_interval) -> tuple[float, float]:
+    try:
+        t_end = float(t_end)
+        output_interval = float(output_interval)
+    except (TypeError, ValueError):
+        raise ParameterError("t_end/output_interval", (t_end, output_interval), "numbers") from None
+    if not (np.isfinite(t_end) and t_end > 0.0):
+        raise ParameterError("t_end", t_end, "must be a finite time > 0 s")
+    if not (np.isfinite(output_interval) and 0.0 < output_interval <= t_end):
+        raise ParameterError(
+            "output_interval", output_interval, f"must be in (0, t_end = {t_end}] s"
+        )
+    return t_end, output_interval
+
+
+def _chunk_ends(t_end: float, output_interval: float) -> list[float]:
+    """Ends of the chunks: whole numbers of output intervals (no drift), the last ``t_end``."""
+    n_out = int(np.floor(t_end / output_interval + 1e-9))
+    per_chunk = max(1, int(np.ceil(n_out / CHUNKS)))
+    ends = [k * output_interval for k in range(per_chunk, n_out + 1, per_chunk)]
+    if ends and abs(ends[-1] - t_end) < 1e-9 * max(1.0, t_end):
+        ends[-1] = t_end  # the grid's last point is t_end up to rounding
+    elif not ends or ends[-1] < t_end:
+        ends.append(t_end)
+    return ends
+
+
+class _Run:
+    """Collects the chunks of one run."""
+
+    def __init__(self, t0, y0, lam0):
+        self.t = [np.array([t0])]
+        self.y = [np.asarray(y0, dtype=float)[None, :]]
+        self.lam = [np.asarray(lam0, dtype=float)[None, :]]
+        self.events: list[tuple[str, float]] = []
+        self.steps = 0
+
+    def add(self, chunk) -> None:
+        # The first output of a chunk is its start, the last output of the previous one.
+        keep = chunk.t > self.t[-1][-1] + 1e-12
+        self.t.append(chunk.t[keep])
+        self.y.append(chunk.y[keep])
+        self.lam.append(chunk.multipliers[keep])
+        self.events.extend(chunk.events)
+        self.steps += chunk.steps
+
+    @property
+    def last(self) -> tuple[float, np.ndarray]:
+        return float(self.t[-1][-1]), self.y[-1][-1]
+
+    def arrays(self):
+        return np.concatenate(self.t), np.concatenate(self.y), np.concatenate(self.lam)
+
+
+def _initial_multipliers(system, y0):
+    q, s, qd, sd = system.unpack(np.asarray(y0, dtype=float))
+    return system.solve(0.0, q, s, qd, sd)[2].copy()
+
+
+def simulate(
+    model,
+    scenario,
+    t_end: float,
+    *,
+    output_interval: float = 0.01,
+    method: str = "DOP853",
+    rtol: float = 1e-6,
+    atol: float = 1e-9,
+    max_step: float = np.inf,
+    events: Sequence = (),
+    progress: Callable[[float, float], None] | None = None,
+    out: str | os.PathLike | None = None,
+    formats: Sequence[str] = ("netcdf", "csv"),
+) -> Results:
+    """Simulate ``model`` driven by ``scenario`` from ``t = 0`` to ``t_end`` (s).
+
+    Parameters
+    ----------
+    model
+        A vehicle model, e.g. :func:`raildyn.vehicles.wheelset_in_bogie`.
+    scenario
+        :class:`~raildyn.scenarios.ConstantSpeed`, :class:`~raildyn.scenarios.TorqueSequence`
+        (or :func:`~raildyn.scenarios.HeavyBraking`), or the ``[scenario]`` section of a
+        validated scenario file.
+    t_end
+        End time (s).
+    output_interval
+        Time (s) between outputs. Keep it below half a wheel revolution
+        (``pi r / V``, 0.05 s at 25 m/s) only if you post-process the raw Euler
+        parameters; the rotation angle output does not need it.
+    method, rtol, atol, max_step
+        Integrator and tolerances (:func:`raildyn.integrate.solver.simulate`).
+    events
+        Further event functions ``g(t, y)`` (``terminal``, ``direction``, ``name``).
+        The scenario adds its own (wheel lock, wheelset stopped).
+    progress
+        Called as ``progress(t, t_end)`` after each chunk of the run.
+    out
+        Folder to write ``results.nc`` / ``results.csv`` into (atomically).
+    formats
+        Which files to write to ``out``.
+
+    Returns
+    -------
+    Results
+        The output variables (names and SI units on each). Partial (with
+        ``results.failure``) if Ctrl-C stopped the run; ``attrs["events"]`` lists
+        the events found as ``"name@time"``.
+
+    Raises
+    ------
+    ParameterError
+        Bad ``t_end``, ``output_interval`` or model parameters, before any integration.
+    IntegrationError
+        The integration failed; ``error.results`` holds (and ``out`` receives)
+        the results up to ``error.time``.
+    """
+    from raildyn.integrate.solver import simulate as integrate
+
+    t_end, output_interval = _check_run(t_end, output_interval)
+    scenario = scenario_from_config(scenario)
+    configured = scenario.configure(model)
+    y0 = configured.initial_state(scenario.initial_speed)
+    system = configured.system
+    all_events = [*scenario.events(configured), *events]
+    run = _Run(0.0, y0, _initial_multipliers(system, y0))
+    failure: Failure | None = None
+    error: IntegrationError | None = None
+    wall = _time.perf_counter()
+    try:
+        for chunk_end in _chunk_ends(t_end, output_interval):
+            t_now, y_now = run.last
+            if chunk_end <= t_now + 1e-12:
+                continue
+            try:
+                chunk = integrate(
+                    system, y_now, chunk_end, t0=t_now, method=method, rtol=rtol, atol=atol,
+                    max_step=max_step, output_interval=output_interval, events=all_events,
+                )  # fmt: skip
+            except IntegrationError as exc:
+                if exc.results is not None:
+                    run.add(exc.results)
+                error = exc
+                failure = Failure(float(exc.time), str(exc.cause))
+                break
+            run.add(chunk)
+            if progress is not None:
+                progress(run.last[0], t_end)
+            if chunk.status == "event":
+                break
+    except KeyboardInterrupt:
+        failure = Failure(run.last[0], INTERRUPTED)
+    results = _results(configured, scenario, run, failure, _time.perf_counter() - wall)
+    if out is not None:
+        results.save(out, formats=tuple(formats))
+    if error is not None:
+        error.results = results
+        raise error
+    return results
+
+
+def _results(model, scenario, run: _Run, failure, wall_time: float) -> Results:
+    from raildyn.railway.vehicles.outputs import derived_outputs
+
+    time, states, multipliers = run.arrays()
+    variables = derived_outputs(model, time, states, multipliers, torque=scenario.torque)
+    attrs: dict[str, Any] = {
+        "events": "; ".join(f"{name}@{t:.6g}" for name, t in run.events),
+        "integrator_steps": int(run.steps),
+        "wall_time_s": float(wall_time),
+        "initial_speed": float(scenario.initial_speed),
+    }
+    disturbance = getattr(scenario, "disturbance", None)
+    if disturbance is not None:
+        attrs["disturbance_position"] = float(disturbance.at)
+        attrs["disturbance_equilibrium"] = float(disturbance.equilibrium)
+    return Results.from_arrays(
+        time, variables, model=model.describe(), scenario=scenario.describe(), attrs=attrs,
+        failure=failure,
+    )  # fmt: skip
+
+
+def events_of(results: Results) -> list[tuple[str, float]]:
+    """``[(name, time), ...]`` of the events recorded in ``results.attrs["events"]``."""
+    text = str(results.attrs.get("events", ""))
+    out = []
+    for item in filter(None, (p.strip() for p in text.split(";"))):
+        name, _, when = item.rpartition("@")
+        out.append((name, float(when)))
+    return out
+
+
+# ------------------------------------------------------------- scenario files
+def model_from_config(section=None):
+    """The reference model with the overrides of a scenario file's ``[model]`` section.
+
+    Maps the keys of :class:`raildyn.scenarios.config.ModelSection` onto
+    :func:`raildyn.railway.vehicles.wheelset_in_bogie`: inertia, suspension,
+    friction, frame height into the parameters; gauge, rail inclination and rail
+    profile into the :class:`~raildyn.contact.layout.Track`; wheel profile and
+    nominal radius into the :class:`~raildyn.contact.layout.WheelsetProfiles`.
+    A different gauge moves the wheels with the rails (the back-to-back
+    distance changes by as much as the gauge), so that the flange clearance
+    of the reference case is kept.
+    """
+    from dataclasses import replace
+
+    from raildyn.contact.layout import Track
+    from raildyn.railway import reference_case as ref
+    from raildyn.railway.vehicles import WheelsetInBogieParameters, wheelset_in_bogie
+
+    if section is None:
+        return wheelset_in_bogie()
+    defaults = WheelsetInBogieParameters()
+    changes: dict[str, Any] = {}
+    for body in ("wheelset", "bogie_frame"):
+        given = getattr(section, body)
+        if given is not None:
+            changes[body] = replace(getattr(defaults, body), **given.model_dump(exclude_none=True))
+    if section.suspension is not None:
+        susp = defaults.suspension
+        updates: dict[str, Any] = {}
+        for axis in ("longitudinal", "lateral", "vertical"):
+            given = getattr(section.suspension, axis)
+            if given is not None:
+                updates[axis] = replace(getattr(susp, axis), **given.model_dump(exclude_none=True))
+        if section.suspension.half_spacing is not None:
+            updates["half_spacing"] = section.suspension.half_spacing
+        changes["suspension"] = replace(susp, **updates)
+    for key in ("friction", "frame_height"):
+        if getattr(section, key) is not None:
+            changes[key] = getattr(section, key)
+    parameters = replace(defaults, **changes)  # validated again in __post_init__
+    track = wheels = None
+    gauge = section.gauge if section.gauge is not None else ref.REFERENCE_GAUGE
+    if any(getattr(section, k) is not None for k in ("gauge", "rail_inclination", "rail_profile")):
+        base = ref.reference_track()
+        track = Track(
+            rail=_profile(section.rail_profile, "rail_profile") if section.rail_profile
+            else base.rail,
+            gauge=gauge,
+            inclination=base.inclination if section.rail_inclination is None
+            else float(np.tan(section.rail_inclination)),
+            gauge_depth=base.gauge_depth,
+        )  # fmt: skip
+    if any(getattr(section, k) is not None for k in ("gauge", "wheel_profile", "nominal_radius")):
+        from raildyn.contact.layout import WheelsetProfiles
+
+        base_wheels = ref.reference_wheelset_profiles()
+        wheels = WheelsetProfiles.from_back_to_back(
+            _profile(section.wheel_profile, "wheel_profile") if section.wheel_profile
+            else base_wheels.wheel,
+            back_to_back=ref.REFERENCE_BACK_TO_BACK + (gauge - ref.REFERENCE_GAUGE),
+            nominal_radius=section.nominal_radius or base_wheels.nominal_radius,
+        )  # fmt: skip
+    return wheelset_in_bogie(
+        parameters, track=track, wheelset_profiles=wheels, creep_model=section.creep_model,
+        creep_condition=section.polach_condition,
+    )  # fmt: skip
+
+
+def _profile(name: str, key: str):
+    from raildyn.errors import ProfileError
+    from raildyn.profiles.library import get_or_read
+
+    try:
+        return get_or_read(name)
+    except ProfileError as exc:
+        raise ScenarioError(f"model.{key} = {name!r}: {exc}") from None
+
+
+def run_scenario(
+    config,
+    *,
+    progress: Callable[[float, float], None] | None = None,
+    out: str | os.PathLike | None = None,
+    plots: bool = True,
+) -> Results:
+    """Run a scenario file: build the model, simulate, write results and plots.
+
+    Parameters
+    ----------
+    config
+        A validated :class:`raildyn.scenarios.config.ScenarioFile`, or the path of
+        a TOML scenario file (validated here).
+    progress
+        As in :func:`simulate`.
+    out
+        Output folder; default the file's ``[output] folder``.
+    plots
+        Write the plots of ``[output] plots`` (PNG) next to the results.
+
+    Returns
+    -------
+    Results
+        Also written to the output folder as ``results.nc``/``results.csv`` (the
+        formats of ``[output]``), partial if stopped by Ctrl-C. A failed run
+        raises :class:`IntegrationError` after writing what was computed.
+    """
+    from raildyn.scenarios.config import ScenarioFile, load_scenario_file
+
+    if isinstance(config, str | os.PathLike):
+        config = load_scenario_file(config)
+    if not isinstance(config, ScenarioFile):
+        raise ScenarioError(f"config = {type(config).__name__}: not a ScenarioFile or a path")
+    folder = Path(out if out is not None else config.output.folder)
+    model = model_from_config(config.model)
+    sim = config.simulation
+    scenario = scenario_from_config(config.scenario)  # friction is in the model already
+    try:
+        results = simulate(
+            model, scenario, sim.t_end, output_interval=sim.output_interval, rtol=sim.rtol,
+            atol=sim.atol, max_step=sim.max_step or np.inf, progress=progress, out=folder,
+            formats=tuple(config.output.formats),
+        )  # fmt: skip
+    except IntegrationError as exc:
+        if plots and exc.results is not None:
+            write_plots(exc.results, folder, config.output.plots, config.output.plot_x)
+        raise
+    if plots:
+        write_plots(results, folder, config.output.plots, config.output.plot_x)
+    return results
+
+
+def write_plots(results: Results, folder, names: Sequence[str], x: str = "distance") -> list:
+    """One PNG per variable in ``folder`` (named after the variable's short name)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in names:
+        if name not in results or len(results) < 2:
+            continue
+        path = folder / f"{results.variable(name).name}.png"
+        figure = results.plot(name, x=x, out=path)
+        import matplotlib.pyplot as plt
+
+        plt.close(figure)
+        written.append(path)
+    return written

@@ -1,9 +1,9 @@
-"""``raildyn demo``: the reference case end to end (provisional).
+"""``raildyn demo``: the reference case end to end.
 
-Until the dynamics land, the demo writes what the foundation can show of the
-reference case: the profile plots of the reference wheel and rail and the
-outputs of ``raildyn geometry`` for the reference pair and track (through the
-same library function, :func:`raildyn.cli.geometry_cmd.geometry_outputs`).
+The wheelset in its bogie frame (thesis ch. 4) at a constant 15 m/s over a 5 mm
+lateral kink of the track at x = 20 m: results (netCDF, CSV), plots of the
+lateral motion and contact forces, and, as before, the reference profiles and
+the rigid contact geometry of the pair.
 """
 
 from __future__ import annotations
@@ -14,7 +14,24 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
-from raildyn.errors import RaildynError
+from raildyn.errors import IntegrationError, RaildynError
+
+#: Default simulated time (s). 10 s (150 m, about eleven hunting wavelengths) takes
+#: about half a minute of wall time on one core with the current right-hand side
+#: (benchmarks/bench_simulate.py).
+DEFAULT_T_END = 10.0
+
+DEMO_SPEED = 15.0
+"""Forward speed (m/s) of the demo run (the thesis's first case)."""
+
+DEMO_PLOTS = (
+    "wheelset lateral displacement",
+    "bogie frame lateral displacement",
+    "wheelset yaw angle",
+    "lateral creep force",
+    "longitudinal creep force",
+    "normal force",
+)
 
 
 def demo_outputs(out: Path) -> list[Path]:
@@ -32,21 +49,70 @@ def demo_outputs(out: Path) -> list[Path]:
     return written
 
 
+def demo_run(out: Path, t_end: float = DEFAULT_T_END, progress=None):
+    """Simulate the reference case at 15 m/s with its kink; write results and plots.
+
+    Returns ``(results, written paths)``.
+    """
+    from raildyn.railway.vehicles import wheelset_in_bogie
+    from raildyn.results.plots import plot_overview
+    from raildyn.scenarios import ConstantSpeed, reference_disturbance
+    from raildyn.simulation import simulate, write_plots
+
+    folder = out / "dynamics"
+    scenario = ConstantSpeed(DEMO_SPEED, reference_disturbance())
+    try:
+        results = simulate(wheelset_in_bogie(), scenario, t_end, progress=progress, out=folder)
+    except IntegrationError as exc:
+        results = exc.results
+        if results is None:
+            raise
+    written = [folder / "results.nc", folder / "results.csv"]
+    written += write_plots(results, folder, DEMO_PLOTS, x="distance")
+    if len(results) > 1:
+        import matplotlib.pyplot as plt
+
+        plt.close(plot_overview(results, folder / "overview.png"))
+        written.append(folder / "overview.png")
+    return results, written
+
+
 @app.command("demo")
 def demo(
     out: Annotated[Path, typer.Option("--out", help="Directory for the demo's files.")] = Path(
         "raildyn-demo"
     ),
+    t_end: Annotated[
+        float,
+        typer.Option(
+            "--t-end",
+            help=f"Simulated time (s). The default {DEFAULT_T_END:g} s takes about half a "
+            "minute to one minute of wall time while the dynamics run in Python.",
+        ),
+    ] = DEFAULT_T_END,
+    progress: Annotated[
+        bool, typer.Option("--progress/--no-progress", help="Show a progress bar.")
+    ] = True,
 ) -> None:
-    """Run the reference case (thesis ch. 4) and write its plots and tables.
+    """Run the reference case (thesis ch. 4) at 15 m/s over a 5 mm lateral kink at 20 m.
 
-    Provisional: the profiles and the rigid contact geometry (Δr, conicity,
-    flange contact) of the reference wheelset on narrow gauge.
+    Writes dynamics/results.nc and .csv, plots of the lateral motion and the contact
+    forces against distance, the reference profiles and their contact geometry.
     """
+    from raildyn.cli.dynamics_cmd import EXIT_INTERRUPTED, progress_bar
+    from raildyn.simulation import INTERRUPTED
+
     try:
-        written = demo_outputs(out)
+        with progress_bar(progress) as callback:
+            results, written = demo_run(out, t_end, progress=callback)
+        written += demo_outputs(out)
     except RaildynError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=1) from None
     for path in written:
         typer.echo(str(path))
+    typer.echo(repr(results))
+    if results.partial:
+        typer.echo(f"stopped early: {results.failure.cause}", err=True)
+        code = EXIT_INTERRUPTED if results.failure.cause == INTERRUPTED else 1
+        raise typer.Exit(code=code)

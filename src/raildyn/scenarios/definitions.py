@@ -442,11 +442,12 @@ def disturbance_from_config(section) -> Disturbance | None:
 def scenario_from_config(section, friction: float | None = None):
     """A scenario object from ``[scenario]`` of a validated scenario file.
 
-    Objects of this module are returned unchanged, so every function taking a
+    Scenario objects (anything with ``configure`` and ``initial_speed``, as the
+    classes of this module) are returned unchanged, so every function taking a
     scenario also takes a config section.
     """
-    if isinstance(section, ConstantSpeed | TorqueSequence):
-        return section
+    if hasattr(section, "configure") and hasattr(section, "initial_speed"):
+        return section  # a scenario object already (duck-typed: configure, initial_speed, ...)
     kind = getattr(section, "type", None)
     disturbance = disturbance_from_config(getattr(section, "disturbance", None))
     if kind == "constant_speed":

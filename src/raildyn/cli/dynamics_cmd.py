@@ -1,0 +1,137 @@
+"""``raildyn info`` (DOF report of the reference case) and ``raildyn run SCENARIO.toml``."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from raildyn.cli import app
+from raildyn.errors import IntegrationError, RaildynError, ScenarioError
+
+#: Keys of ``raildyn info --json`` (the DOF report of the core issue).
+INFO_KEYS = ("coordinates", "surface_parameters", "constraints", "dof", "augmented_size")
+
+#: Exit code of a run stopped by Ctrl-C (128 + SIGINT, as shells report it).
+EXIT_INTERRUPTED = 130
+
+
+def dof_report(constant_speed: bool = False) -> dict[str, int]:
+    """DOF report of the reference case (with the constant-speed constraint if asked)."""
+    from raildyn.railway.vehicles import wheelset_in_bogie
+
+    model = wheelset_in_bogie(constant_speed=15.0 if constant_speed else None)
+    report = model.dof_report()
+    return {key: int(report[key]) for key in INFO_KEYS}
+
+
+@app.command("info")
+def info(
+    constant_speed: Annotated[
+        bool,
+        typer.Option("--constant-speed", help="Add the constant-speed constraint (one DOF less)."),
+    ] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """DOF report of the reference case: coordinates, surface parameters, constraints, DOF,
+    size of the augmented matrix."""
+    try:
+        report = dof_report(constant_speed)
+    except RaildynError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=1) from None
+    if as_json:
+        typer.echo(json.dumps(report))
+        return
+    title = "reference case" + (" at constant speed" if constant_speed else "")
+    typer.echo(f"wheelset in bogie frame, {title}")
+    for key in INFO_KEYS:
+        typer.echo(f"  {key.replace('_', ' '):<20} {report[key]}")
+
+
+@contextmanager
+def progress_bar(enabled: bool = True) -> Iterator[Callable[[float, float], None] | None]:
+    """A ``progress(t, t_end)`` callback drawing a rich bar with the time remaining."""
+    if not enabled:
+        yield None
+        return
+    from rich.progress import (
+        BarColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    columns = (
+        TextColumn("simulating"),
+        BarColumn(),
+        TextColumn("t = {task.completed:.3g} / {task.total:.3g} s"),
+        TimeElapsedColumn(),
+        TextColumn("remaining"),
+        TimeRemainingColumn(),
+    )
+    with Progress(*columns, transient=False) as bar:
+        task = None
+
+        def update(t: float, t_end: float) -> None:
+            nonlocal task
+            if task is None:
+                task = bar.add_task("run", total=t_end)
+            bar.update(task, completed=t)
+
+        yield update
+
+
+@app.command("run")
+def run(
+    scenario_file: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", help="Output folder (default: [output] folder of the file)."),
+    ] = None,
+    plots: Annotated[bool, typer.Option("--plots/--no-plots", help="Write PNG plots.")] = True,
+    progress: Annotated[
+        bool, typer.Option("--progress/--no-progress", help="Show a progress bar.")
+    ] = True,
+) -> None:
+    """Run the simulation a scenario file describes; results (netCDF, CSV) and plots to a folder.
+
+    The file is validated first (an unknown key or a value out of range is named). Ctrl-C
+    stops the run and keeps what was computed (marked partial).
+    """
+    from raildyn.scenarios.config import load_scenario_file
+    from raildyn.simulation import INTERRUPTED, run_scenario
+
+    try:
+        config = load_scenario_file(scenario_file)
+    except ScenarioError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2) from None
+    folder = out if out is not None else Path(config.output.folder)
+    try:
+        with progress_bar(progress) as callback:
+            results = run_scenario(config, progress=callback, out=folder, plots=plots)
+    except IntegrationError as exc:
+        typer.echo(f"error: {exc}; results up to t = {exc.time:.6g} s in {folder}", err=True)
+        raise typer.Exit(code=1) from None
+    except KeyboardInterrupt:
+        typer.echo("interrupted before the integration started; nothing written", err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED) from None
+    except RaildynError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=1) from None
+    if results.partial and results.failure.cause == INTERRUPTED:
+        typer.echo(
+            f"interrupted at t = {results.failure.time:.6g} s; partial results in {folder}",
+            err=True,
+        )
+        raise typer.Exit(code=EXIT_INTERRUPTED)
+    typer.echo(f"{results!r}")
+    for path in sorted(folder.iterdir()):
+        if path.suffix in (".nc", ".csv", ".png"):
+            typer.echo(str(path))

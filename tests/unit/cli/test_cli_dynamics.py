@@ -1,0 +1,118 @@
+"""``raildyn info``, ``raildyn run`` and ``raildyn demo``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from raildyn.cli import app
+from raildyn.results import Results
+
+runner = CliRunner()
+
+SCENARIO = """
+[scenario]
+type = "constant_speed"
+speed = 15.0
+[scenario.disturbance]
+type = "kink"
+amplitude = 0.005
+length = 2.0
+position = 1.0
+[simulation]
+t_end = 0.1
+output_interval = 0.01
+[output]
+folder = "results"
+plots = ["wheelset lateral displacement", "normal force"]
+"""
+
+
+def test_info_json_is_the_dof_report():
+    result = runner.invoke(app, ["info", "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.output)
+    assert report == {
+        "coordinates": 28,
+        "surface_parameters": 8,
+        "constraints": 27,
+        "dof": 9,
+        "augmented_size": 63,
+    }
+
+
+def test_info_constant_speed_text():
+    result = runner.invoke(app, ["info", "--constant-speed"])
+    assert result.exit_code == 0, result.output
+    assert "constant speed" in result.output
+    lines = {line.split()[0]: line.split()[-1] for line in result.output.splitlines()[1:]}
+    assert (lines["constraints"], lines["dof"], lines["augmented"]) == ("28", "8", "64")
+
+
+def test_run_writes_results_and_plots(tmp_path):
+    case = tmp_path / "case.toml"
+    case.write_text(SCENARIO)
+    result = runner.invoke(app, ["run", str(case), "--no-progress"])
+    assert result.exit_code == 0, result.output
+    folder = tmp_path / "results"
+    for name in (
+        "results.nc",
+        "results.csv",
+        "wheelset_lateral_displacement.png",
+        "normal_force.png",
+    ):
+        assert (folder / name).is_file(), name
+    results = Results.from_netcdf(folder / "results.nc")
+    assert results.time[-1] == pytest.approx(0.1) and not results.partial
+
+
+def test_run_progress_bar_and_out_option(tmp_path):
+    case = tmp_path / "case.toml"
+    case.write_text(SCENARIO)
+    result = runner.invoke(app, ["run", str(case), "--out", str(tmp_path / "elsewhere")])
+    assert result.exit_code == 0, result.output
+    assert "remaining" in result.output  # the rich bar with the time remaining
+    assert (tmp_path / "elsewhere" / "results.nc").is_file()
+
+
+@pytest.mark.parametrize(
+    ("change", "key"),
+    [
+        (("speed = 15.0", "speed = 15.0\nsped = 3.0"), "scenario.sped"),
+        (("speed = 15.0", "speed = -15.0"), "scenario.speed"),
+        (("t_end = 0.1", "t_end = 0.1\nrtol = 2.0"), "simulation.rtol"),
+    ],
+)
+def test_run_rejects_bad_files_naming_the_key(tmp_path, change, key):
+    case = tmp_path / "bad.toml"
+    case.write_text(SCENARIO.replace(*change))
+    result = runner.invoke(app, ["run", str(case)])
+    assert result.exit_code == 2
+    assert key in result.output
+    assert not (tmp_path / "results").exists()  # nothing run, nothing written
+
+
+def test_run_missing_file(tmp_path):
+    result = runner.invoke(app, ["run", str(tmp_path / "nope.toml")])
+    assert result.exit_code == 2
+    assert "no such file" in result.output
+
+
+def test_demo_short_run(tmp_path):
+    out = tmp_path / "demo"
+    result = runner.invoke(app, ["demo", "--out", str(out), "--t-end", "0.05", "--no-progress"])
+    assert result.exit_code == 0, result.output
+    dynamics = out / "dynamics"
+    for name in ("results.nc", "results.csv", "overview.png", "wheelset_lateral_displacement.png"):
+        assert (dynamics / name).is_file(), name
+    assert (out / "geometry" / "summary.json").is_file()
+    results = Results.from_netcdf(dynamics / "results.nc")
+    assert "15 m/s" in results.attrs["scenario"] and "kink 5 mm" in results.attrs["scenario"]
+
+
+def test_demo_help_gives_the_default_time():
+    result = runner.invoke(app, ["demo", "--help"])
+    assert result.exit_code == 0
+    assert "--t-end" in result.output and "10 s" in result.output

@@ -193,7 +193,9 @@ def simulate(
                 break
     except KeyboardInterrupt:
         failure = Failure(run.last[0], INTERRUPTED)
-    results = _results(configured, scenario, run, failure, _time.perf_counter() - wall)
+    results = _results(
+        configured, scenario, run, failure, _time.perf_counter() - wall, output_interval
+    )
     if out is not None:
         results.save(out, formats=tuple(formats))
     if error is not None:
@@ -202,10 +204,24 @@ def simulate(
     return results
 
 
-def _results(model, scenario, run: _Run, failure, wall_time: float) -> Results:
+def _on_grid(time: np.ndarray, output_interval: float) -> np.ndarray:
+    """Output times snapped to ``k * output_interval`` where they differ by rounding only.
+
+    Chunks start at ``k * output_interval`` and the integrator adds multiples of
+    the interval to that, so output times collect rounding errors of ~1e-15 s
+    (10.000000000000007 for 10 s); times off the grid (events, failures) are kept.
+    """
+    grid = np.round(time / output_interval) * output_interval
+    return np.where(np.abs(grid - time) < 1e-9 * output_interval, grid, time)
+
+
+def _results(
+    model, scenario, run: _Run, failure, wall_time: float, output_interval: float
+) -> Results:
     from raildyn.railway.vehicles.outputs import derived_outputs
 
     time, states, multipliers = run.arrays()
+    time = _on_grid(time, output_interval)
     variables = derived_outputs(model, time, states, multipliers, torque=scenario.torque)
     attrs: dict[str, Any] = {
         "events": "; ".join(f"{name}@{t:.6g}" for name, t in run.events),

@@ -304,13 +304,19 @@ def simulate(
                     recorder.add(stop_at, y_stop)
                 return finish("event", f"terminal event at t = {stop_at:.6g} s")
             # stabilisation of the accepted state
-            pos, vel = constraint_violation(system, y_new, t_new)
+            fast = _compiled_stabiliser(system, stabilization)
+            if fast is not None:  # one compiled call: violation and, if needed, projection
+                y_proj, pos, vel, projected = fast(t_new, y_new, projection_tolerance)
+            else:
+                pos, vel = constraint_violation(system, y_new, t_new)
+                projected = stabilization == "projection" and (
+                    pos > projection_tolerance or vel > projection_tolerance
+                )
             stats["max_pos"] = max(stats["max_pos"], pos)
             stats["max_vel"] = max(stats["max_vel"], vel)
-            if stabilization == "projection" and (
-                pos > projection_tolerance or vel > projection_tolerance
-            ):
-                y_proj = _project(system, t_new, y_new, projection_tolerance, stabilization)
+            if projected:
+                if fast is None:
+                    y_proj = _project(system, t_new, y_new, projection_tolerance, stabilization)
                 _reset_solver_state(solver, fun, t_new, y_proj)
                 stats["projections"] += 1
                 y_new = y_proj
@@ -334,12 +340,25 @@ def _project(system, t, y, tolerance, stabilization):
     """Project ``y`` onto ``C = 0`` and ``C_dot = 0`` (only with ``"projection"``)."""
     if stabilization != "projection":
         return np.array(y, dtype=float)
+    fast = _compiled_stabiliser(system, stabilization)
+    if fast is not None:
+        return fast(t, y, tolerance)[0]
     from raildyn.integrate.projection import project_velocities
 
     q, s, qd, sd = system.unpack(np.array(y, dtype=float))
     q, s, _ = project_positions(system, q, s, t, tolerance=tolerance)
     qd, sd = project_velocities(system, q, s, qd, sd, t)
     return system.pack(q, s, qd, sd)
+
+
+def _compiled_stabiliser(system, stabilization):
+    """The system's compiled ``stabilise(t, y, tolerance)`` if it has one (projection only).
+
+    See :meth:`raildyn.multibody.system.MultibodySystem.attach_evaluator`.
+    """
+    if stabilization != "projection":
+        return None
+    return getattr(getattr(system, "evaluator", None), "stabilise", None)
 
 
 def _reset_solver_state(solver, fun, t, y):

@@ -105,17 +105,20 @@ class MultibodySystem:
         self.compiled_elements = bool(compiled_elements)
         self.lagged_multipliers: np.ndarray | None = None
         self.fixed_point_counts = [0, 0]  # [solves, iterations] for diagnostics
+        self.evaluator = None
         self._finalized = False
 
     # ------------------------------------------------------------------ building
     def add_constraint(self, constraint: Constraint) -> Constraint:
         self.constraints.append(constraint)
         self._finalized = False
+        self.evaluator = None  # built for the old element set
         return constraint
 
     def add_force(self, force: ForceElement) -> ForceElement:
         self.forces.append(force)
         self._finalized = False
+        self.evaluator = None
         return force
 
     def add_state_force(self, function: StateForce, uses_multipliers: bool = False):
@@ -127,6 +130,26 @@ class MultibodySystem:
         if not callable(function):
             raise ParameterError("state_force", function, "must be callable")
         self.state_forces.append((function, bool(uses_multipliers)))
+        self.evaluator = None
+
+    def attach_evaluator(self, evaluator):
+        """Send ``assemble``, ``solve`` and ``rhs`` to a compiled evaluator of this system.
+
+        ``evaluator`` (e.g.
+        :class:`raildyn.railway.vehicles.compiled.CompiledWheelsetInBogie`) has
+        ``assemble(t, q, s, qd, sd)`` (fills this system's arrays, without
+        multiplier-dependent forces), ``solve(t, q, s, qd, sd)`` and ``rhs(t, y)``
+        with the semantics of the methods here. ``solve`` and ``rhs`` use it only
+        with ``"fixed_point"`` coupling and no Baumgarte terms; adding an element
+        detaches it. ``None`` detaches (the generic path is the reference).
+        """
+        self._ready()
+        self.evaluator = evaluator
+
+    def _compiled_solver(self):
+        if self.multiplier_coupling == "fixed_point" and self.baumgarte is None:
+            return self.evaluator
+        return None
 
     def body_index(self, body: RigidBody) -> int:
         for k, b in enumerate(self.bodies):
@@ -290,6 +313,10 @@ class MultibodySystem:
         ``Q_s`` and ``Q_d`` (with Baumgarte terms if configured).
         """
         self._ready()
+        if self.evaluator is not None:
+            aug, rhs = self.evaluator.assemble(t, q, s, qd, sd)
+            self._add_baumgarte(aug, rhs, qd, sd)
+            return aug, rhs
         q = np.ascontiguousarray(q, dtype=float)
         qd = np.ascontiguousarray(qd, dtype=float)
         aug, rhs = self._aug, self._rhs
@@ -300,7 +327,6 @@ class MultibodySystem:
             self._frc_codes, self._frc_bi, self._frc_bj, self._frc_params,
             self.n_qs, aug, rhs, self._residual, self._time_derivative,
         )  # fmt: skip
-        n_q, n_qs = self.n_q, self.n_qs
         for c, cols, scols, rows, grows, index in self._python_scatter:
             c_val, cq, cs, ct, qdd = c.blocks(q[cols], s[scols], qd[cols], sd[scols], t)
             aug[index[0]] = cq
@@ -316,12 +342,16 @@ class MultibodySystem:
         for fn, uses_lambda in self.state_forces:
             if not uses_lambda:
                 self._add_state_force(rhs, fn(t, q, s, qd, sd, None), fn)
+        self._add_baumgarte(aug, rhs, qd, sd)
+        return aug, rhs
+
+    def _add_baumgarte(self, aug, rhs, qd, sd):
         if self.baumgarte is not None:
+            n_q, n_qs = self.n_q, self.n_qs
             alpha, beta = self.baumgarte
             jac = aug[n_qs:, :n_qs]
             c_dot = jac[:, :n_q] @ qd + jac[:, n_q:] @ sd + self._time_derivative
             rhs[n_qs:] -= 2.0 * alpha * c_dot + beta * beta * self._residual
-        return aug, rhs
 
     def _add_state_force(self, rhs, result, fn):
         q_force, s_force = result
@@ -365,6 +395,9 @@ class MultibodySystem:
     def solve(self, t, q, s, qd, sd):
         """Accelerations and multipliers ``(q_dd, s_dd, lambda)`` at a state."""
         self._ready()
+        compiled = self._compiled_solver()
+        if compiled is not None:
+            return compiled.solve(t, q, s, qd, sd)
         _, rhs = self.assemble(t, q, s, qd, sd)
         lu, piv = self._factor(t)
         lambda_forces = [fn for fn, uses in self.state_forces if uses]
@@ -439,8 +472,12 @@ class MultibodySystem:
         return guess
 
     def accept(self, t, y):
-        """Called by the integrator after an accepted step: stores lagged multipliers."""
-        if any(uses for _, uses in self.state_forces):
+        """Called by the integrator after an accepted step: stores lagged multipliers.
+
+        Only ``"lagged"`` coupling uses them; with ``"fixed_point"`` nothing is done
+        (the extra solve per step would be wasted).
+        """
+        if self.multiplier_coupling == "lagged" and any(uses for _, uses in self.state_forces):
             q, s, qd, sd = self.unpack(y)
             saved = self.multiplier_coupling
             self.multiplier_coupling = "fixed_point"
@@ -451,6 +488,9 @@ class MultibodySystem:
 
     def rhs(self, t, y) -> np.ndarray:
         """``dy/dt`` for ``y = [q, s, q_dot, s_dot]`` (the integrator's ``f(t, y)``)."""
+        compiled = self._compiled_solver() if self._finalized else None
+        if compiled is not None:
+            return compiled.rhs(t, y)
         q, s, qd, sd = self.unpack(y)
         qdd, sdd, _ = self.solve(t, q, s, qd, sd)
         return np.concatenate((qd, sd, qdd, sdd))

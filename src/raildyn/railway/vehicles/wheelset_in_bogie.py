@@ -86,7 +86,7 @@ class WheelsetInBogie:
         """
         options = {**self.options, **changes}
         model = wheelset_in_bogie(**options)
-        running = {"constant_speed", "torque", "multiplier_coupling"}
+        running = {"constant_speed", "torque", "multiplier_coupling", "compiled"}
         if set(changes) <= running:
             model.static_pose = self.static_pose
         return model
@@ -236,6 +236,7 @@ def _assemble(
     torque,
     lateral_shift=0.0,
     multiplier_coupling="fixed_point",
+    compiled=True,
 ) -> WheelsetInBogie:
     contacts = wheelset_contacts(wheelset_profiles, track, irregularities)
     q_wheelset, surface = static_contact(contacts, lateral_shift)
@@ -279,10 +280,12 @@ def _assemble(
             PrescribedVelocity(wheelset, constant_speed, name="wheelset.constant_speed")
         )
     forces = [Gravity(wheelset), Gravity(frame), *_suspension(parameters, wheelset, frame)]
+    axle_torque = None
     if torque is not None:
-        forces.append(
-            AxisTorque(wheelset, AXES["y"], torque, reaction_body=frame, name="axle_torque")
+        axle_torque = AxisTorque(
+            wheelset, AXES["y"], torque, reaction_body=frame, name="axle_torque"
         )
+        forces.append(axle_torque)
     system = MultibodySystem(
         [rails[0], rails[1], wheelset, frame],
         constraints,
@@ -295,6 +298,8 @@ def _assemble(
     )
     system.add_state_force(creep_forces, uses_multipliers=True)
     system.finalize()
+    if compiled:
+        _attach_compiled(system, creep_forces, wheelset, frame, axle_torque)
     return WheelsetInBogie(
         system=system,
         bodies={
@@ -315,6 +320,30 @@ def _assemble(
     )
 
 
+def _attach_compiled(system, creep_forces, wheelset, frame, axle_torque):
+    """Attach the compiled evaluator when the creep model has a compiled form."""
+    from raildyn.railway.vehicles.compiled import CompiledWheelsetInBogie, creep_parameters
+
+    table = creep_parameters(
+        creep_forces.creep_model,
+        creep_forces.friction,
+        creep_forces.material,
+        creep_forces.minimum_speed,
+    )
+    if table is None:
+        return  # e.g. FASTSIM: the generic Python path
+    evaluator = CompiledWheelsetInBogie(
+        system,
+        creep_forces.contacts,
+        table,
+        wheelset,
+        torque=None if axle_torque is None else axle_torque.torque,
+        torque_axis=AXES["y"] if axle_torque is None else axle_torque.axis,
+        reaction_body=frame,
+    )
+    system.attach_evaluator(evaluator)
+
+
 def wheelset_in_bogie(
     parameters: WheelsetInBogieParameters | None = None,
     *,
@@ -326,6 +355,7 @@ def wheelset_in_bogie(
     torque: Callable[[float], float] | float | None = None,
     irregularities: dict[Side, Irregularity] | None = None,
     multiplier_coupling: str = "fixed_point",
+    compiled: bool = True,
     **parameter_changes,
 ) -> WheelsetInBogie:
     """The reference case's wheelset in a bogie frame, every parameter overridable.
@@ -353,6 +383,10 @@ def wheelset_in_bogie(
         Lateral irregularity per rail (:mod:`raildyn.railway.irregularities`).
     multiplier_coupling
         How creep forces get the normal force: ``"fixed_point"`` or ``"lagged"``.
+    compiled
+        Evaluate the equations of motion with the compiled evaluator of
+        :mod:`raildyn.railway.vehicles.compiled` (default; Polach and Kalker linear).
+        ``False`` keeps the generic Python path (the reference implementation).
     """
     from raildyn.railway.reference_case import reference_track, reference_wheelset_profiles
 
@@ -366,6 +400,7 @@ def wheelset_in_bogie(
         "torque": torque,
         "irregularities": irregularities,
         "multiplier_coupling": multiplier_coupling,
+        "compiled": compiled,
         **parameter_changes,
     }
     parameters = parameters or WheelsetInBogieParameters()
@@ -387,6 +422,7 @@ def wheelset_in_bogie(
         constant_speed,
         torque,
         multiplier_coupling=multiplier_coupling,
+        compiled=compiled,
     )
     model.options = options
     return model

@@ -1,0 +1,173 @@
+"""The compiled right-hand side of the wheelset-in-bogie model against the generic path.
+
+The generic Python path of :class:`raildyn.multibody.system.MultibodySystem` (every
+element through its object, Anderson fixed point on the multipliers) is the
+reference implementation; the compiled evaluator must give the same accelerations,
+multipliers and contact quantities to round-off and fixed-point tolerance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from raildyn.errors import ContactError
+from raildyn.integrate.projection import project_positions, project_velocities
+from raildyn.multibody.rotations import from_rotation_sequence, to_rotation_sequence
+from raildyn.railway.vehicles import wheelset_in_bogie
+from raildyn.railway.vehicles.compiled import CONTACT_FIELDS, CompiledWheelsetInBogie
+
+SPEED = 15.0
+RELATIVE = 1e-10
+
+
+def _tight(model):
+    """Both paths converge their fixed points far below the comparison tolerance."""
+    model.system.fixed_point_tolerance = 1e-13
+    model.system.fixed_point_iterations = 60
+    if model.system.evaluator is not None:
+        model.system.evaluator.parameters[12] = 1e-14  # _TOL
+    return model
+
+
+@pytest.fixture(scope="module")
+def pair():
+    compiled = _tight(wheelset_in_bogie(constant_speed=SPEED))
+    generic = _tight(compiled.rebuild(compiled=False))
+    assert isinstance(compiled.system.evaluator, CompiledWheelsetInBogie)
+    assert generic.system.evaluator is None
+    return compiled, generic
+
+
+def _disturbed_state(model, lateral_shift, yaw, lateral_speed, yaw_rate):
+    """Rolling state with a lateral shift, then a yaw and lateral/yaw velocities added."""
+    y = model.initial_state(SPEED, lateral_shift=lateral_shift)
+    system = model.system
+    ws = model.coordinates("wheelset")
+    q, s, qd, sd = (part.copy() for part in system.unpack(y))
+    yaw0, pitch, roll = to_rotation_sequence(q[ws.start + 3 : ws.stop])
+    q[ws.start + 3 : ws.stop] = from_rotation_sequence(yaw0 + yaw, pitch, roll)
+    qd[ws.start + 1] += lateral_speed
+    # theta_dot of a yaw rate: 0.5 G^T omega with omega along z (small-angle form is
+    # enough here: the test compares two paths at the same state, consistent or not)
+    e0, e1, e2, e3 = q[ws.start + 3 : ws.stop]
+    qd[ws.start + 3 : ws.stop] += 0.5 * yaw_rate * np.array([-e3, -e2, e1, e0])
+    return system.pack(q, s, qd, sd)
+
+
+def _compare(compiled, generic, y, t=0.0):
+    system_c, system_g = compiled.system, generic.system
+    rates_c = system_c.rhs(t, y)
+    rates_g = system_g.rhs(t, y)
+    scale = np.max(np.abs(rates_g))
+    assert np.max(np.abs(rates_c - rates_g)) <= RELATIVE * scale
+    q, s, qd, sd = system_g.unpack(y)
+    _, _, lam_c = system_c.solve(t, q, s, qd, sd)
+    _, _, lam_g = system_g.solve(t, q, s, qd, sd)
+    assert np.max(np.abs(lam_c - lam_g)) <= RELATIVE * np.max(np.abs(lam_g))
+    return rates_g, lam_g
+
+
+def test_rolling_state_same_accelerations_and_multipliers(pair):
+    compiled, generic = pair
+    y = compiled.initial_state(SPEED)
+    _compare(compiled, generic, y)
+    # and the normal forces carry the weight: a real comparison, not of zeros
+    outputs = compiled.system.evaluator.contact_outputs(0.0, y)
+    weight = (compiled.parameters.wheelset.mass + compiled.parameters.bogie_frame.mass) * 9.81
+    assert outputs["normal_force"].sum() == pytest.approx(weight, rel=0.05)
+
+
+@pytest.mark.parametrize(
+    ("lateral_shift", "yaw", "lateral_speed", "yaw_rate"),
+    [(0.003, 0.0, 0.0, 0.0), (0.002, 0.002, 0.05, 0.0), (-0.004, -0.001, -0.1, 0.05)],
+)
+def test_shifted_and_yawed_states(pair, lateral_shift, yaw, lateral_speed, yaw_rate):
+    compiled, generic = pair
+    y = _disturbed_state(compiled, lateral_shift, yaw, lateral_speed, yaw_rate)
+    _compare(compiled, generic, y, t=0.3)
+
+
+def test_contact_outputs_equal_the_python_creep_forces(pair):
+    compiled, generic = pair
+    y = _disturbed_state(compiled, 0.002, 0.002, 0.05, 0.0)
+    system = generic.system
+    q, s, qd, sd = system.unpack(y)
+    lam = system.solve(0.0, q, s, qd, sd)[2]
+    states = generic.creep_forces.states(0.0, q, s, qd, sd, lam)
+    outputs = compiled.system.evaluator.contact_outputs(0.0, y)
+    for k, state in enumerate(states):
+        python_values = {
+            "normal_force": state.normal_force,
+            "a": state.semi_axes[0],
+            "b": state.semi_axes[1],
+            "xi_x": state.creepage[0],
+            "xi_y": state.creepage[1],
+            "spin": state.creepage[2],
+            "v_ref": state.reference_speed,
+            "fx": state.creep_force[0],
+            "fy": state.creep_force[1],
+            "mz": state.creep_force[2],
+        }
+        assert set(python_values) == set(CONTACT_FIELDS)
+        for name, value in python_values.items():
+            assert outputs[name][k] == pytest.approx(value, rel=1e-9, abs=1e-12), name
+    # the lateral creep force is not negligible at this state (yaw 2 mrad)
+    assert np.max(np.abs(outputs["fy"])) > 100.0
+
+
+def test_axle_torque_path():
+    compiled = _tight(wheelset_in_bogie(torque=lambda t: 4000.0 * (1.0 + t)))
+    generic = _tight(compiled.rebuild(compiled=False))
+    y = compiled.initial_state(SPEED)
+    rates, _ = _compare(compiled, generic, y, t=0.5)
+    # the torque changes the result (the comparison covers the torque terms)
+    free = _tight(compiled.rebuild(torque=None))
+    assert np.max(np.abs(free.system.rhs(0.5, y) - rates)) > 1e-3 * np.max(np.abs(rates))
+
+
+def test_kalker_linear_model():
+    compiled = _tight(wheelset_in_bogie(constant_speed=SPEED, creep_model="kalker_linear"))
+    generic = _tight(compiled.rebuild(compiled=False))
+    assert compiled.system.evaluator is not None
+    y = _disturbed_state(compiled, 0.002, 0.001, 0.02, 0.0)
+    _compare(compiled, generic, y)
+
+
+def test_fastsim_falls_back_to_the_generic_path():
+    model = wheelset_in_bogie(constant_speed=SPEED, creep_model="fastsim")
+    assert model.system.evaluator is None
+
+
+def test_lagged_coupling_uses_the_generic_solve():
+    model = wheelset_in_bogie(constant_speed=SPEED, multiplier_coupling="lagged")
+    assert model.system._compiled_solver() is None
+
+
+def test_compiled_projection_matches_the_generic_projection(pair):
+    compiled, generic = pair
+    y = compiled.initial_state(SPEED)
+    rng = np.random.default_rng(3)
+    disturbed = y + 1e-7 * rng.standard_normal(y.size)
+    projected, position, velocity, done = compiled.system.evaluator.stabilise(0.0, disturbed, 1e-12)
+    assert done and position > 1e-9 and velocity > 1e-9
+    system = generic.system
+    q, s, qd, sd = system.unpack(disturbed)
+    q, s, _ = project_positions(system, q, s, 0.0, tolerance=1e-12)
+    qd, sd = project_velocities(system, q, s, qd, sd, 0.0)
+    reference = system.pack(q, s, qd, sd)
+    n_qs = system.n_qs
+    assert np.max(np.abs(projected[:n_qs] - reference[:n_qs])) < 1e-11
+    assert np.max(np.abs(projected[n_qs:] - reference[n_qs:])) < 1e-9
+    residual = system.constraint_residual(projected[: system.n_q], projected[system.n_q : n_qs])
+    assert np.max(np.abs(residual)) <= 1e-12
+
+
+def test_wheel_outside_its_profile_raises_contact_error(pair):
+    compiled, _ = pair
+    y = compiled.initial_state(SPEED).copy()
+    system = compiled.system
+    s_right = system.surface_slice(compiled.contacts[0])
+    y[system.n_q + s_right.start + 1] = 1.0  # u_w = 1 m: far off the wheel profile
+    with pytest.raises(ContactError, match="right"):
+        system.rhs(0.0, y)

@@ -246,22 +246,24 @@ def disturbance_of(config):
 def rigid_rolling_speed(config, t_end: float) -> tuple[np.ndarray, np.ndarray]:
     """Speed samples of a torque sequence for a rigid, slip-free rolling wheelset.
 
-    ``dV/dt = T / (r0 (M + I_y / r0^2))`` with the total mass ``M`` and the axle's
-    spin inertia ``I_y``; the thesis's estimate (ch. 4.5, 1.05 m/s^2 for 5 kN m)
-    without the spin inertia. Only a stand-in for the inertial model's output.
+    ``dV/dt = T(t) / (r0 (M + I_y / r0^2))`` with the total mass ``M`` and the
+    axle's spin inertia ``I_y``; the thesis's estimate (ch. 4.5, 1.05 m/s^2 for
+    5 kN m) without the spin inertia. Only a stand-in for the inertial model's
+    output. The torque is the scenario's own ``torque_at(t)`` (piecewise linear,
+    steps right-continuous), so that two points at one time keep their order.
     """
     scenario = config.scenario
     r0 = 0.425
     mass = 1200.0 + 10000.0 + 112.0 / r0**2
-    steps = sorted((float(t), float(m)) for t, m in scenario.torque)
-    t = np.linspace(0.0, t_end, 2001)
-    torque = np.zeros_like(t)
-    for start, value in steps:
-        torque[t >= start] = value
-    acceleration = torque / (r0 * mass)
-    v = scenario.initial_speed + np.concatenate(
-        ([0.0], np.cumsum(0.5 * (acceleration[1:] + acceleration[:-1]) * np.diff(t)))
-    )
+    breaks = [float(t) for t, _ in scenario.torque if 0.0 <= float(t) <= t_end]
+    # Sample on a fine grid plus each breakpoint, so that a step is resolved exactly.
+    t = np.unique(np.concatenate((np.linspace(0.0, t_end, 2001), breaks)))
+    # On each interval [t_k, t_k+1] the torque is linear (every break is a grid point):
+    # the trapezoid of the value just after t_k and the value just before t_k+1 is exact.
+    after = np.array([scenario.torque_at(float(time)) for time in t[:-1]])
+    before = np.array([scenario.torque_at(float(np.nextafter(time, -np.inf))) for time in t[1:]])
+    increments = 0.5 * (after + before) * np.diff(t) / (r0 * mass)
+    v = scenario.initial_speed + np.concatenate(([0.0], np.cumsum(increments)))
     return t, np.maximum(v, 1.0)
 
 

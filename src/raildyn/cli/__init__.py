@@ -27,6 +27,7 @@ COMMAND_MODULES = (
     "raildyn.cli.dynamics_cmd",
     "raildyn.cli.demo_cmd",
     "raildyn.cli.compare_cmd",
+    "raildyn.cli.validate_cmd",
 )
 
 for _name in COMMAND_MODULES:

@@ -1,0 +1,38 @@
+"""``raildyn validate --out DIR``: every reference case, report.md and validation.json."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from raildyn.cli import app
+
+
+@app.command("validate")
+def validate(
+    out: Annotated[
+        Path, typer.Option("--out", help="Folder for report.md, validation.json, figures/")
+    ] = Path("validation"),
+    quick: Annotated[
+        bool, typer.Option("--quick", help="Shorter runs; bisection and ramp on the TFR model")
+    ] = False,
+    case: Annotated[
+        list[str] | None, typer.Option("--case", help="Run only these cases (repeatable)")
+    ] = None,
+) -> None:
+    """Run the validation cases of the reference thesis and write the report."""
+    from raildyn.validation.cases import CASES, FULL, QUICK
+    from raildyn.validation.report import write_report
+
+    unknown = [c for c in case or [] if c not in CASES]
+    if unknown:
+        raise typer.BadParameter(f"unknown case(s) {unknown}; choose from {list(CASES)}")
+    payload = write_report(out, QUICK if quick else FULL, only=case or None, progress=typer.echo)
+    total = payload["_cases"]["total_wall_time_s"]
+    typer.echo(f"wrote {out / 'report.md'} and {out / 'validation.json'} ({total:.1f} s)")
+    failed = [c["name"] for c in payload["_cases"]["cases"] if c["error"]]
+    if failed:
+        typer.echo(f"failed cases: {', '.join(failed)}", err=True)
+        raise typer.Exit(1)

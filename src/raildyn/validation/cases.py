@@ -1,0 +1,485 @@
+"""The validation cases of the reference thesis (ch. 4), run and measured.
+
+Each case runs one scenario (or a set of them), measures the quantities the
+thesis reports, draws figures like its Figs. 4.9-4.29 and records its wall time
+and real-time factor. :func:`run_all` runs them in order and never stops at a
+failed case: the failure is recorded and the other cases still run.
+
+Settings (:class:`Settings`): ``full`` runs the thesis's scenarios at their
+lengths, on the inertial-frame model, bisection and ramp included; ``quick``
+shortens the runs, measures the traction acceleration and the braking slip on
+short torque steps instead of the 31 s sequence, and finds the bisection and
+ramp critical speeds on the TFR model (the linear critical speed of the
+inertial-frame model is computed in both). Every quantity records which setting
+and which model it came from.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from raildyn.errors import RaildynError
+
+R0 = 0.425  # nominal rolling radius (m), thesis
+TOTAL_MASS = 1200.0 + 10000.0  # wheelset + bogie frame (kg), Table 4.2
+SPIN_INERTIA = 112.0  # wheelset Iyy (kg m^2), Table 4.2
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Lengths of the runs (s) and how the critical speeds are found."""
+
+    name: str
+    constant_speed_t_end: float
+    unstable_t_end: float
+    traction_braking_full_sequence: bool
+    short_torque_t_end: float
+    heavy_braking_t_end: float
+    time_domain_model: str  # "inertial" or "tfr": model of the bisection and ramp
+    bisection_t_end: float
+    bisection_tolerance: float
+    ramp_deceleration: float
+    output_interval: float = 0.005
+
+
+FULL = Settings("full", 8.0, 6.0, True, 0.0, 5.0, "inertial", 8.0, 0.5, 0.25)
+QUICK = Settings("quick", 5.0, 3.0, False, 2.0, 4.0, "tfr", 12.0, 0.25, 0.1)
+
+
+@dataclass
+class Quantity:
+    """A computed value with its unit, the model and setting it came from, and a note."""
+
+    value: float | None
+    unit: str
+    note: str = ""
+    model: str = "inertial frame"
+
+
+@dataclass
+class CaseResult:
+    """What one case produced."""
+
+    name: str
+    title: str
+    quantities: dict[str, Quantity] = field(default_factory=dict)
+    figures: list[Path] = field(default_factory=list)
+    wall_time: float = 0.0
+    simulated_time: float = 0.0
+    error: str = ""
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def real_time_factor(self) -> float | None:
+        """Wall time per simulated second (-), ``None`` for cases without a simulation."""
+        if self.simulated_time <= 0.0:
+            return None
+        return self.wall_time / self.simulated_time
+
+
+# ------------------------------------------------------------------ helpers
+def _model():
+    from raildyn.railway.vehicles import wheelset_in_bogie
+
+    return wheelset_in_bogie()
+
+
+def _simulate(model, scenario, t_end: float, settings: Settings):
+    from raildyn.simulation import simulate
+
+    return simulate(model, scenario, t_end, output_interval=settings.output_interval)
+
+
+def _plot(series: list[tuple[Any, str, str, str | None]], x: str, ylabel: str, out: Path,
+          title: str, scale: float = 1.0) -> Path:  # fmt: skip
+    """Lines ``(results, variable, label, contact)`` against ``distance`` or ``time``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from raildyn.results.plots import save_figure
+
+    figure = Figure(figsize=(7.5, 3.4))
+    axes = figure.add_subplot()
+    for results, name, label, contact in series:
+        xs = results.distance if x == "distance" else results.time
+        axes.plot(xs, scale * results.series(name, contact), label=label, lw=1.0)
+    axes.set_xlabel("distance travelled (m)" if x == "distance" else "time (s)")
+    axes.set_ylabel(ylabel)
+    axes.set_title(title, fontsize=9)
+    axes.grid(True, alpha=0.3)
+    axes.legend(fontsize=8)
+    figure.tight_layout()
+    return save_figure(figure, out)
+
+
+def _tfr_model():
+    from raildyn.tfr import compare
+
+    table, note = compare.reference_table()
+    return compare.tfr_model_for(compare.load_case("v15"), table), table, note
+
+
+def _tfr_run(speed: float, kink, t_end: float, settings: Settings):
+    from raildyn.railway.irregularities import LateralRamp
+    from raildyn.tfr.simulate import simulate_tfr
+
+    model, _, _ = _tfr_model()
+    shape = LateralRamp(kink.amplitude, kink.at, kink.length)
+    return simulate_tfr(
+        model, speed, t_end, disturbance=shape, output_step=settings.output_interval
+    )
+
+
+def _oscillation(results, kink, speed: float) -> dict[str, float | None]:
+    from raildyn.tfr.compare import run_metrics
+
+    start = (kink.at + kink.length) / speed  # the kink is behind the wheelset
+    return run_metrics(results, start, equilibrium=float(kink.amplitude))
+
+
+# ------------------------------------------------------------------ cases
+def case_conicity(out: Path, settings: Settings) -> CaseResult:
+    """Conicity of the reference pair and the Klingel wavelength it implies."""
+    from raildyn.validation.checks import klingel_wavelength
+
+    case = CaseResult("conicity", "Conicity of the reference wheel/rail pair")
+    _, table, note = _tfr_model()
+    conicity = table.linear_conicity()
+    r0, l0 = table.nominal_radius, table.half_contact_distance()
+    case.quantities["conicity"] = Quantity(
+        conicity, "-", f"slope of the rolling radius difference / 2 at the centre; {note}",
+        model="rigid contact geometry",
+    )  # fmt: skip
+    case.quantities["klingel_wavelength_m"] = Quantity(
+        klingel_wavelength(r0, l0, conicity), "m",
+        f"2 pi sqrt(r0 l0 / lambda), r0 = {r0:.4f} m, l0 = {l0:.4f} m", model="closed form",
+    )  # fmt: skip
+    return case
+
+
+def _constant_speed_case(name, speed, out, settings, t_end, figure_numbers) -> CaseResult:
+    from raildyn.scenarios import ConstantSpeed, reference_disturbance
+
+    kink = reference_disturbance()
+    case = CaseResult(name, f"Constant speed {speed:g} m/s after a 5 mm lateral kink")
+    results = _simulate(_model(), ConstantSpeed(speed, kink), t_end, settings)
+    case.simulated_time = float(results.time[-1])
+    tfr = _tfr_run(speed, kink, t_end, settings)
+    found = _oscillation(results, kink, speed)
+    tfr_found = _oscillation(tfr, kink, speed)
+    tag = f"{int(speed)}ms"
+    case.quantities[f"frequency_{tag}_hz"] = Quantity(found["frequency"], "Hz")
+    case.quantities[f"damping_ratio_{tag}"] = Quantity(found["damping ratio"], "-")
+    case.quantities[f"wavelength_{tag}_m"] = Quantity(found["wavelength"], "m")
+    case.quantities[f"frame_phase_lag_{tag}_deg"] = Quantity(
+        found["frame phase lag behind wheelset"], "deg"
+    )
+    case.quantities[f"frame_phase_lag_{tag}_tfr_deg"] = Quantity(
+        tfr_found["frame phase lag behind wheelset"], "deg", model="TFR"
+    )
+    case.quantities[f"frequency_{tag}_tfr_hz"] = Quantity(tfr_found["frequency"], "Hz", model="TFR")
+    case.quantities[f"wavelength_{tag}_tfr_m"] = Quantity(tfr_found["wavelength"], "m", model="TFR")
+    case.quantities[f"spin_speed_{tag}_rads"] = Quantity(
+        float(np.mean(results.series("wheelset_spin_speed"))), "rad/s", "mean over the run"
+    )
+    case.quantities[f"kinematic_spin_speed_{tag}_rads"] = Quantity(
+        speed / R0, "rad/s", "V / r0", model="closed form"
+    )
+    fig = figure_numbers
+    case.figures.append(_plot(
+        [(results, "wheelset_lateral_displacement", "wheelset", None),
+         (results, "bogie_frame_lateral_displacement", "bogie frame", None),
+         (tfr, "wheelset_lateral_displacement", "wheelset, TFR", None)],
+        "distance", "lateral displacement (mm)", out / f"{name}_lateral.png",
+        f"{speed:g} m/s: lateral displacements (cf. Figs. {fig[0]})", 1e3,
+    ))  # fmt: skip
+    case.figures.append(_plot(
+        [(results, "longitudinal_creep_force", "longitudinal", "right"),
+         (results, "lateral_creep_force", "lateral", "right"),
+         (tfr, "lateral_creep_force", "lateral, TFR", "right")],
+        "time", "creep force, right wheel (kN)", out / f"{name}_creep.png",
+        f"{speed:g} m/s: creep forces at the right contact (cf. Figs. {fig[1]})", 1e-3,
+    ))  # fmt: skip
+    if found["growth rate"] is not None:
+        case.quantities[f"growth_rate_{tag}_per_s"] = Quantity(found["growth rate"], "1/s")
+    return case
+
+
+def case_15(out: Path, settings: Settings) -> CaseResult:
+    return _constant_speed_case(
+        "v15", 15.0, out, settings, settings.constant_speed_t_end, ("4.9-4.11", "4.12-4.15")
+    )
+
+
+def case_25(out: Path, settings: Settings) -> CaseResult:
+    return _constant_speed_case(
+        "v25", 25.0, out, settings, settings.constant_speed_t_end, ("4.16-4.17", "4.18")
+    )
+
+
+def case_30(out: Path, settings: Settings) -> CaseResult:
+    return _constant_speed_case(
+        "v30", 30.0, out, settings, settings.unstable_t_end, ("4.19", "4.20")
+    )
+
+
+def case_linear(out: Path, settings: Settings) -> CaseResult:
+    """Eigenvalues of the inertial-frame model against speed; TFR cross-check."""
+    from raildyn.railway.vehicles import wheelset_in_bogie
+    from raildyn.scenarios import linear
+    from raildyn.tfr import linear as tfr_linear
+
+    case = CaseResult("linear", "Linear stability: eigenvalues against speed (root locus)")
+    model = wheelset_in_bogie(constant_speed=15.0)
+    vc, boundaries = linear.critical_speed(model, (2.0, 60.0), grid=59)
+    tfr_model, _, _ = _tfr_model()
+    tfr_vc = tfr_linear.critical_speed(tfr_model, (2.0, 60.0), grid=60, persistent=True)
+    band = ", ".join(f"{v:.2f} m/s ({kind})" for v, kind in boundaries)
+    case.quantities["critical_speed_linear_ms"] = Quantity(
+        vc, "m/s", f"hunting eigenvalue crosses zero for good; all sign changes: {band}"
+    )
+    case.quantities["critical_speed_linear_tfr_ms"] = Quantity(tfr_vc, "m/s", model="TFR")
+    m15 = linear.modes(model, 15.0)
+    k = m15.hunting()
+    case.quantities["hunting_frequency_linear_15ms_hz"] = Quantity(m15.frequency[k], "Hz")
+    case.quantities["hunting_damping_linear_15ms"] = Quantity(m15.damping_ratio[k], "-")
+    case.quantities["hunting_wavelength_linear_15ms_m"] = Quantity(m15.wavelength[k], "m")
+    speeds = np.arange(4.0, 41.0, 2.0)
+    locus = linear.root_locus(model, speeds)
+    tfr_rows = [tfr_linear.modes(tfr_model, v) for v in speeds]
+    tfr_freq = np.array([m.frequency[m.hunting()] for m in tfr_rows])
+    tfr_zeta = np.array([m.damping_ratio[m.hunting()] for m in tfr_rows])
+    tfr_locus = linear.RootLocus(speeds, np.full((speeds.size, 1), np.nan + 0j), tfr_freq,
+                                 tfr_zeta, speeds / tfr_freq)  # fmt: skip
+    path = out / "root_locus.png"
+    linear.plot_root_locus(locus, path, tfr_locus=tfr_locus)
+    case.figures.append(path)
+    case.notes.append(
+        "root locus data: " + ", ".join(
+            f"{v:g} m/s: {f:.3f} Hz, zeta {z:.4f}"
+            for v, f, z in zip(speeds, locus.hunting_frequency, locus.hunting_damping, strict=True)
+        )
+    )  # fmt: skip
+    return case
+
+
+def case_critical_speed(out: Path, settings: Settings) -> CaseResult:
+    """Bisection over constant-speed runs and the ramp (slow deceleration)."""
+    from raildyn.scenarios import critical_speed as cs
+
+    case = CaseResult("critical_speed", "Critical speed: bisection and ramp")
+    if settings.time_domain_model == "inertial":
+        model = _model()
+        constant, ramp = cs.inertial_runners(
+            model, t_end=settings.bisection_t_end, output_interval=settings.output_interval
+        )
+        label = "inertial frame"
+        ramp_start, ramp_end = 27.0, 40.0
+    else:
+        model, _, _ = _tfr_model()
+        constant, ramp = cs.tfr_runners(model, t_end=settings.bisection_t_end,
+                                        disturbance_amplitude=0.002)  # fmt: skip
+        label = "TFR"
+        ramp_start, ramp_end = 25.0, 60.0
+    bisection = cs.bisection_critical_speed(constant, 15.0, 30.0, settings.bisection_tolerance)
+    case.quantities["critical_speed_bisection_ms"] = Quantity(
+        bisection.critical_speed, "m/s",
+        f"{len(bisection.runs)} runs of {settings.bisection_t_end:g} s, 2 mm disturbance; "
+        f"stable at {bisection.stable_speed:.3f}, unstable at {bisection.unstable_speed:.3f} m/s",
+        model=label,
+    )  # fmt: skip
+    trace = ramp(ramp_start, settings.ramp_deceleration, ramp_end)
+    result = cs.ramp_critical_speed(trace)
+    extinction = (
+        "never below 10 % of the peak"
+        if result.extinction_speed is None
+        else f"below 10 % of the peak from {result.extinction_speed:.2f} m/s"
+    )
+    case.quantities["critical_speed_ramp_ms"] = Quantity(
+        result.critical_speed, "m/s",
+        f"from {ramp_start:g} m/s at -{settings.ramp_deceleration:g} m/s^2: envelope maximum "
+        f"(peak {result.largest_amplitude * 1e3:.2f} mm); oscillation {extinction}",
+        model=label,
+    )  # fmt: skip
+    case.simulated_time = bisection.simulated_time + trace.simulated_time
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from raildyn.results.plots import save_figure
+
+    figure = Figure(figsize=(7.5, 3.4))
+    axes = figure.add_subplot()
+    axes.plot(trace.speed, 1e3 * trace.lateral, lw=0.8)
+    axes.axvline(result.critical_speed, color="r", lw=0.8, label="envelope maximum")
+    axes.invert_xaxis()
+    axes.set_xlabel("forward speed (m/s), decreasing")
+    axes.set_ylabel("wheelset lateral (mm)")
+    axes.set_title(f"ramp method ({label}), cf. Figs. 4.24-4.27", fontsize=9)
+    axes.grid(True, alpha=0.3)
+    axes.legend(fontsize=8)
+    case.figures.append(save_figure(figure, out / "ramp.png"))
+    return case
+
+
+def case_traction_braking(out: Path, settings: Settings) -> CaseResult:
+    """Traction 5000 N m, coasting, braking 5000 N m (thesis Figs. 4.21-4.23)."""
+    from raildyn.scenarios import TorqueSequence, reference_traction_braking
+    from raildyn.scenarios.summaries import interval_summary
+    from raildyn.validation.checks import rigid_rolling_acceleration
+
+    case = CaseResult("traction_braking", "Traction and braking at 5000 N m")
+    model = _model()
+    if settings.traction_braking_full_sequence:
+        scenario = reference_traction_braking()
+        results = _simulate(model, scenario, 32.0, settings)
+        traction = (1.0, 14.0)
+        braking = (21.0, 31.0)
+        runs = [results]
+    else:
+        t = settings.short_torque_t_end
+        results = _simulate(model, TorqueSequence(10.0, [(0.0, 5000.0)]), t, settings)
+        brake = _simulate(model, TorqueSequence(25.0, [(0.0, -5000.0)]), t, settings)
+        traction = (0.5, t)
+        braking = (0.5, t)
+        runs = [results, brake]
+        case.notes.append(
+            f"quick: traction over {t:g} s from 10 m/s and braking over {t:g} s from 25 m/s "
+            "instead of the thesis's 31 s sequence"
+        )
+    case.simulated_time = float(sum(r.time[-1] for r in runs))
+    t, v = results.time, results.series("forward_speed")
+    keep = (t >= traction[0]) & (t <= traction[1])
+    acceleration = float(np.polyfit(t[keep], v[keep], 1)[0])
+    case.quantities["traction_acceleration_ms2"] = Quantity(
+        acceleration, "m/s^2", f"least-squares slope of the speed over {traction} s"
+    )
+    case.quantities["rigid_rolling_acceleration_ms2"] = Quantity(
+        rigid_rolling_acceleration(5000.0, R0, TOTAL_MASS, SPIN_INERTIA), "m/s^2",
+        "T / r0 / (M + I_y / r0^2), spin inertia counted", model="closed form",
+    )  # fmt: skip
+    brake_results = runs[-1]
+    summary = interval_summary(brake_results, braking[0], braking[1], R0)
+    # The stand-in's rolling radius at the centred contact is not exactly r0: pure
+    # rolling at the start of the run gives it as V0 / omega0.
+    radius = float(
+        brake_results.series("forward_speed")[0] / brake_results.series("wheelset_spin_speed")[0]
+    )
+    creep = interval_summary(brake_results, braking[0], braking[1], radius)
+    case.quantities["braking_creep_slip_distance_m"] = Quantity(
+        creep.slip_distance, "m",
+        f"as braking_slip_distance_m but with the rolling radius at the contact, "
+        f"{radius:.5f} m (V0 / omega0 of the initial pure rolling): the creep alone",
+    )  # fmt: skip
+    case.quantities["braking_slip_distance_m"] = Quantity(
+        summary.slip_distance, "m",
+        f"travelled {summary.distance:.3f} m - rolled {summary.rolled_distance:.3f} m "
+        f"({summary.revolutions:.2f} rev, r0 = {R0} m) over {braking} s",
+    )  # fmt: skip
+    for res, label in zip(runs, ("traction", "braking"), strict=False):
+        case.figures.append(_plot(
+            [(res, "forward_speed", "forward speed (m/s)", None),
+             (res, "wheelset_spin_speed", "spin speed (rad/s)", None)],
+            "time", "speed", out / f"{label}_speed.png",
+            f"{label}: speed and spin (cf. Figs. 4.21-4.23)",
+        ))  # fmt: skip
+    return case
+
+
+def _heavy_braking(name, friction, out, settings) -> CaseResult:
+    from raildyn.scenarios import HeavyBraking
+    from raildyn.scenarios.summaries import wheel_lock_summary
+    from raildyn.validation.checks import adhesion_brake_torque, rigid_lock_time
+
+    case = CaseResult(name, f"Heavy braking 25 kN m at 2 s from 25 m/s, friction {friction}")
+    results = _simulate(_model(), HeavyBraking(friction=friction), settings.heavy_braking_t_end,
+                        settings)  # fmt: skip
+    case.simulated_time = float(results.time[-1])
+    lock = wheel_lock_summary(results, 2.0)
+    tag = f"mu{round(friction * 10):02d}"
+    case.quantities[f"lock_time_{tag}_s"] = Quantity(
+        None if lock is None else lock.time_to_lock, "s",
+        "no wheel lock in the run" if lock is None
+        else f"from the brake step to the lock; speed at lock {lock.speed_at_lock:.2f} m/s",
+    )  # fmt: skip
+    case.quantities[f"rigid_lock_time_{tag}_s"] = Quantity(
+        rigid_lock_time(25e3, friction, TOTAL_MASS, R0, SPIN_INERTIA, 25.0), "s",
+        "I_y (V / r0) / (T - mu M g r0)", model="closed form",
+    )  # fmt: skip
+    if abs(friction - 0.3) < 1e-9:
+        case.quantities["adhesion_brake_torque_nm"] = Quantity(
+            adhesion_brake_torque(friction, TOTAL_MASS, R0), "N m", "mu M g r0",
+            model="closed form",
+        )  # fmt: skip
+    case.figures.append(_plot(
+        [(results, "wheelset_spin_speed", "spin speed (rad/s)", None),
+         (results, "forward_speed", "forward speed (m/s)", None)],
+        "time", "speed", out / f"{name}_spin.png",
+        f"heavy braking, friction {friction}: spin and speed (cf. Figs. 4.28-4.29)",
+    ))  # fmt: skip
+    case.figures.append(_plot(
+        [(results, "wheelset_lateral_displacement", "wheelset", None)],
+        "time", "lateral displacement (mm)", out / f"{name}_lateral.png",
+        f"heavy braking, friction {friction}: lateral motion", 1e3,
+    ))  # fmt: skip
+    return case
+
+
+def case_heavy_braking_03(out: Path, settings: Settings) -> CaseResult:
+    return _heavy_braking("heavy_braking_mu03", 0.3, out, settings)
+
+
+def case_heavy_braking_01(out: Path, settings: Settings) -> CaseResult:
+    return _heavy_braking("heavy_braking_mu01", 0.1, out, settings)
+
+
+CASES: dict[str, Callable[[Path, Settings], CaseResult]] = {
+    "conicity": case_conicity,
+    "linear": case_linear,
+    "v15": case_15,
+    "v25": case_25,
+    "v30": case_30,
+    "critical_speed": case_critical_speed,
+    "traction_braking": case_traction_braking,
+    "heavy_braking_mu03": case_heavy_braking_03,
+    "heavy_braking_mu01": case_heavy_braking_01,
+}
+
+
+def run_case(name: str, out: Path, settings: Settings) -> CaseResult:
+    """Run one case, timing it; a failure is recorded in ``error``, not raised."""
+    start = _time.perf_counter()
+    try:
+        case = CASES[name](out, settings)
+    except (RaildynError, ValueError, np.linalg.LinAlgError) as exc:
+        case = CaseResult(name, name, error=f"{type(exc).__name__}: {exc}")
+    case.wall_time = _time.perf_counter() - start
+    return case
+
+
+def run_all(out: Path, settings: Settings, only=None, progress=None) -> list[CaseResult]:
+    """Run every case (or those named in ``only``) in order."""
+    names = list(CASES) if not only else [n for n in CASES if n in set(only)]
+    results = []
+    for name in names:
+        if progress is not None:
+            progress(f"case {name} ...")
+        case = run_case(name, out, settings)
+        results.append(case)
+        if progress is not None:
+            rtf = case.real_time_factor
+            progress(
+                f"case {name}: {case.wall_time:.1f} s wall"
+                + (f", real-time factor {rtf:.2f}" if rtf is not None else "")
+                + (f", FAILED: {case.error}" if case.error else "")
+            )
+    return results

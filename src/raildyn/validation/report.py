@@ -1,0 +1,207 @@
+"""Write the validation report: ``validation.json``, ``report.md`` and the figures.
+
+``validation.json`` maps each quantity name to ``{"value", "unit", "rbd", "vampire",
+"note"}``: the computed value, the reference thesis's RBD and VAMPIRE values
+(:data:`raildyn.validation.reference.PUBLISHED`, ``null`` where it gives none) and a
+note saying how the value was obtained (model, setting) and, where the numbers
+differ, why. Every file is written atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time as _time
+from pathlib import Path
+
+from raildyn.results.writers import write_atomically
+from raildyn.validation.cases import CaseResult, Settings, run_all
+from raildyn.validation.reference import PUBLISHED, REQUIRED
+
+#: Why computed and published numbers differ (physics, not tuning).
+EXPLANATIONS = {
+    "conicity": (
+        "raildyn runs on public stand-in profiles (the measured Queensland Rail LW2 wheel is "
+        "not public): a conical tread on the AS60 head at 1:20; the thesis's 0.054 is derived "
+        "from its own 13.25 m wavelength, VAMPIRE's 0.049 from its profile tables."
+    ),
+    "wavelength_15ms_m": (
+        "Above Klingel's kinematic value (the cross-check klingel_wavelength_m) because the "
+        "suspension's yaw and lateral stiffness and the contact-angle (gravitational) "
+        "stiffness lengthen the hunting wave; the TFR model (same contact geometry) gives the "
+        "same number. VAMPIRE's 14 m is close; RBD's 13.25 m is the kinematic value of its "
+        "conicity."
+    ),
+    "frequency_15ms_hz": "f = V / wavelength; the difference follows the wavelength's.",
+    "frequency_25ms_hz": "f = V / wavelength; wavelength nearly independent of speed.",
+    "critical_speed_linear_ms": (
+        "The stand-in's own physics: the Hopf point of the hunting mode depends on the "
+        "conicity and its growth with amplitude, the creep coefficients (Polach on Hertz "
+        "ellipses here, Kalker's tables in VAMPIRE) and the yaw stiffness; nothing is tuned "
+        "toward the thesis's 27 m/s. The TFR model on the same geometry agrees "
+        "(critical_speed_linear_tfr_ms). Below the onset a weak low-speed band (about "
+        "6.5-9 m/s, a frame yaw/lateral mode meeting the kinematic frequency) is unstable "
+        "in both formulations."
+    ),
+    "critical_speed_bisection_ms": (
+        "With a 2 mm disturbance the runs stay nearly linear, so bisection finds the linear "
+        "onset to within the growth-rate resolution of a finite run; a lower value than the "
+        "linear one means the larger amplitude is less stable (conicity rising with "
+        "amplitude: a subcritical bifurcation). The thesis's 27 m/s belongs to its LW2 "
+        "profile."
+    ),
+    "critical_speed_ramp_ms": (
+        "Envelope maximum of a slowly decelerating run: where the growth rate at the "
+        "current amplitude is zero. From a large-amplitude start it lies at or below the "
+        "linear value (subcritical Hopf); the 'dies out' speed depends on the deceleration "
+        "through the decay time of a lightly damped mode and is given in the note only."
+    ),
+    "traction_acceleration_ms2": (
+        "The thesis's 5 % shortfall against 1.05 m/s^2 is the axle's spin inertia, not creep: "
+        "rigid rolling with I_y = 112 kg m^2 counted gives 0.995 m/s^2 "
+        "(rigid_rolling_acceleration_ms2); creep slip adds only a tiny constant offset."
+    ),
+    "spin_speed_25ms_rads": "V / r at the contact (kinematic_spin_speed_25ms_rads = V / r0).",
+    "braking_slip_distance_m": (
+        "Defined as in the thesis: distance travelled minus r0 times the rotation, with the "
+        "nominal r0 = 0.425 m. Two parts: the longitudinal creepage that transmits the brake "
+        "force (braking_creep_slip_distance_m, with the rolling radius at the contact) and "
+        "the difference between that radius and r0 (the stand-in's contact sits slightly off "
+        "the tape circle), which counts r0 x rotation too long and subtracts. The thesis's "
+        "0.10 m is the difference of two rounded distances."
+    ),
+    "frame_phase_lag_15ms_deg": (
+        "The frame's lag depends on how far the hunting frequency lies above the frame's "
+        "lateral/yaw modes on the primary suspension; the TFR model on the same parameters "
+        "gives the same lag (frame_phase_lag_15ms_tfr_deg). The thesis reads 'about 180 "
+        "degrees' from a plot."
+    ),
+    "lock_time_mu03_s": (
+        "Compare the rigid-wheel estimate I_y omega0 / (T - mu M g r0) = 0.60 s "
+        "(rigid_lock_time_mu03_s): once the creep force saturates at mu N the wheel "
+        "decelerates at the rate of the excess torque. The thesis's 'about 1 s' is read "
+        "from a plot."
+    ),
+    "lock_time_mu01_s": "Rigid-wheel estimate 0.32 s; the thesis says 'under 0.5 s'.",
+}
+
+
+def _entry(name: str, quantity, settings: Settings) -> dict:
+    published = PUBLISHED.get(name)
+    notes = [f"{quantity.model}, {settings.name} setting"]
+    if quantity.note:
+        notes.append(quantity.note)
+    if published is not None:
+        notes.append(f"reference: {published.source}")
+    if name in EXPLANATIONS:
+        notes.append(EXPLANATIONS[name])
+    return {
+        "value": None if quantity.value is None else float(quantity.value),
+        "unit": quantity.unit,
+        "rbd": None if published is None else published.rbd,
+        "vampire": None if published is None else published.vampire,
+        "note": ". ".join(notes),
+    }
+
+
+def validation_map(cases: list[CaseResult], settings: Settings) -> dict[str, dict]:
+    """The quantity map of ``validation.json``; required names missing from the runs
+    (a failed case) are present with ``value`` null and the failure in the note."""
+    out: dict[str, dict] = {}
+    for case in cases:
+        for name, quantity in case.quantities.items():
+            out[name] = _entry(name, quantity, settings)
+    failures = "; ".join(f"{c.name}: {c.error}" for c in cases if c.error)
+    for name in REQUIRED:
+        if name not in out:
+            published = PUBLISHED[name]
+            out[name] = {
+                "value": None, "unit": published.unit, "rbd": published.rbd,
+                "vampire": published.vampire,
+                "note": f"not computed ({failures or 'case not run'})",
+            }  # fmt: skip
+    return out
+
+
+def _fmt(value) -> str:
+    if value is None:
+        return "-"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def report_markdown(cases, quantities, settings: Settings, total_wall: float, out: Path) -> str:
+    """The text of ``report.md``."""
+    lines = [
+        "# raildyn validation report",
+        "",
+        f"Setting: **{settings.name}**. Total wall time {total_wall:.1f} s on "
+        f"{platform.node() or 'this machine'} ({platform.python_implementation()} "
+        f"{platform.python_version()}). Generated by `raildyn validate`.",
+        "",
+        "Reference: the thesis chapter (RBD program) and its VAMPIRE comparison, as summarised "
+        "in `reference_case.md`. raildyn runs on public stand-in profiles; nothing is tuned "
+        "toward the published numbers, and the notes explain the differences.",
+        "",
+        "## Quantities",
+        "",
+        "| quantity | value | unit | RBD | VAMPIRE |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for name, q in quantities.items():
+        lines.append(
+            f"| `{name}` | {_fmt(q['value'])} | {q['unit']} | {_fmt(q['rbd'])} | "
+            f"{_fmt(q['vampire'])} |"
+        )
+    lines += ["", "## Notes on each quantity", ""]
+    lines += [f"* `{name}`: {q['note']}" for name, q in quantities.items()]
+    lines += [
+        "",
+        "## Cases, timing and real-time factor",
+        "",
+        "| case | wall time (s) | simulated (s) | real-time factor | status |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for c in cases:
+        rtf = c.real_time_factor
+        status = "ok" if not c.error else f"FAILED: {c.error}"
+        lines.append(
+            f"| {c.name} | {c.wall_time:.1f} | {c.simulated_time:.2f} | "
+            f"{'-' if rtf is None else f'{rtf:.2f}'} | {status} |"
+        )
+    for c in cases:
+        lines += ["", f"## {c.title}", ""]
+        lines += [f"* {n}" for n in c.notes]
+        for fig in c.figures:
+            rel = Path(fig).relative_to(out) if Path(fig).is_absolute() else Path(fig)
+            lines.append(f"![{rel.stem}]({rel.as_posix()})")
+    return "\n".join(lines) + "\n"
+
+
+def write_report(out_dir, settings: Settings, only=None, progress=None) -> dict:
+    """Run the cases and write ``validation.json``, ``report.md`` and figures to ``out_dir``.
+
+    Returns the quantity map. ``validation.json`` also carries the timing of each
+    case under the key ``"_cases"`` (wall time, simulated time, real-time factor).
+    """
+    out = Path(out_dir).resolve()
+    figures = out / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
+    start = _time.perf_counter()
+    cases = run_all(figures, settings, only=only, progress=progress)
+    total = _time.perf_counter() - start
+    quantities = validation_map(cases, settings)
+    payload = dict(quantities)
+    payload["_cases"] = {
+        "setting": settings.name,
+        "total_wall_time_s": total,
+        "cases": [
+            {"name": c.name, "wall_time_s": c.wall_time, "simulated_time_s": c.simulated_time,
+             "real_time_factor": c.real_time_factor, "error": c.error or None}
+            for c in cases
+        ],
+    }  # fmt: skip
+    text = json.dumps(payload, indent=2) + "\n"
+    write_atomically(out / "validation.json", lambda tmp: Path(tmp).write_text(text))
+    md = report_markdown(cases, quantities, settings, total, out)
+    write_atomically(out / "report.md", lambda tmp: Path(tmp).write_text(md))
+    return payload

@@ -77,6 +77,10 @@ class _Run:
         self.lam = [np.asarray(lam0, dtype=float)[None, :]]
         self.events: list[tuple[str, float]] = []
         self.steps = 0
+        # Mean step (s) of the last chunk: the next chunk starts with it, as one
+        # uninterrupted run would, instead of scipy's initial-step guess, which can
+        # be far too long on this stiff contact problem.
+        self.step: float | None = None
 
     def add(self, chunk) -> None:
         # The first output of a chunk is its start, the last output of the previous one.
@@ -86,6 +90,8 @@ class _Run:
         self.lam.append(chunk.multipliers[keep])
         self.events.extend(chunk.events)
         self.steps += chunk.steps
+        if chunk.steps > 0 and chunk.t.size > 1:
+            self.step = float(chunk.t[-1] - chunk.t[0]) / chunk.steps
 
     @property
     def last(self) -> tuple[float, np.ndarray]:
@@ -179,6 +185,7 @@ def simulate(
                 chunk = integrate(
                     system, y_now, chunk_end, t0=t_now, method=method, rtol=rtol, atol=atol,
                     max_step=max_step, output_interval=output_interval, events=all_events,
+                    first_step=None if run.step is None else min(run.step, chunk_end - t_now),
                 )  # fmt: skip
             except IntegrationError as exc:
                 if exc.results is not None:

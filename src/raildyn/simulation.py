@@ -341,6 +341,7 @@ def run_scenario(
     progress: Callable[[float, float], None] | None = None,
     out: str | os.PathLike | None = None,
     plots: bool = True,
+    write: bool = True,
 ) -> Results:
     """Run a scenario file: build the model, simulate, write results and plots.
 
@@ -355,6 +356,9 @@ def run_scenario(
         Output folder; default the file's ``[output] folder``.
     plots
         Write the plots of ``[output] plots`` (PNG) next to the results.
+    write
+        Write anything at all; ``False`` only returns the results (for callers
+        that write their own files, e.g. :func:`raildyn.tfr.compare.compare`).
 
     Returns
     -------
@@ -369,7 +373,8 @@ def run_scenario(
         config = load_scenario_file(config)
     if not isinstance(config, ScenarioFile):
         raise ScenarioError(f"config = {type(config).__name__}: not a ScenarioFile or a path")
-    folder = Path(out if out is not None else config.output.folder)
+    folder = Path(out if out is not None else config.output.folder) if write else None
+    plots = plots and write
     model = model_from_config(config.model)
     sim = config.simulation
     scenario = scenario_from_config(config.scenario)  # friction is in the model already

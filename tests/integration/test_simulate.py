@@ -161,3 +161,21 @@ plot_x = "time"
     assert "friction 0.25" in results.attrs["model"]
     assert "bump 2 mm" in results.attrs["scenario"]
     assert results.time[-1] == pytest.approx(0.2)
+
+
+def test_tfr_comparison_finds_run_scenario_and_nothing_is_written(tmp_path, monkeypatch):
+    from raildyn.scenarios.config import validate_scenario
+    from raildyn.tfr.compare import run_inertial
+
+    monkeypatch.chdir(tmp_path)
+    config = validate_scenario(
+        {
+            "scenario": {"type": "torque_sequence", "initial_speed": 20.0, "torque": [[0, 500.0]]},
+            "simulation": {"t_end": 0.1, "output_interval": 0.01},
+        }
+    )
+    results, why = run_inertial(config)
+    assert why == ""
+    assert results.time[-1] == pytest.approx(0.1)
+    np.testing.assert_allclose(results.series("applied torque"), 500.0)
+    assert list(tmp_path.iterdir()) == []  # write=False: the caller writes its own files

@@ -278,7 +278,7 @@ def run_inertial(config) -> tuple[Results | None, str]:
         runner = getattr(simulate_module, name, None)
         if runner is not None:
             try:
-                return runner(config), ""
+                return runner(config, write=False), ""
             except RaildynError as exc:
                 return getattr(exc, "results", None), f"inertial-frame run failed: {exc}"
     return None, "raildyn.simulation has no run_scenario(config); inertial-frame run skipped"

@@ -120,7 +120,9 @@ def run(
         typer.echo(f"error: {exc}; results up to t = {exc.time:.6g} s in {folder}", err=True)
         raise typer.Exit(code=1) from None
     except KeyboardInterrupt:
-        typer.echo("interrupted before the integration started; nothing written", err=True)
+        # Ctrl-C during the integration is handled by simulate (partial results written);
+        # here it came while building the model or writing the files.
+        typer.echo("interrupted outside the integration; results may be incomplete", err=True)
         raise typer.Exit(code=EXIT_INTERRUPTED) from None
     except RaildynError as exc:
         typer.echo(f"error: {exc}", err=True)

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from raildyn.errors import ParameterError, ScenarioError, require_positive
+from raildyn.errors import IntegrationError, ParameterError, ScenarioError, require_positive
 from raildyn.results import metrics
 
 
@@ -50,6 +50,8 @@ class Trace:
         the equilibrium (m), from the end of the disturbance on.
     simulated_time, wall_time
         Length of the run (s) and the wall-clock time it took (s).
+    failure
+        Why the run stopped early (``""`` if it did not); the trace then ends there.
     """
 
     time: np.ndarray
@@ -57,6 +59,7 @@ class Trace:
     lateral: np.ndarray
     simulated_time: float
     wall_time: float
+    failure: str = ""
 
     @property
     def real_time_factor(self) -> float:
@@ -101,6 +104,11 @@ def classify(trace: Trace, trailing_peaks: int = 6) -> StabilityRun:
         )
     else:
         stable = verdict.verdict == "stable"
+    if trace.failure and stable:
+        raise ScenarioError(
+            f"speed = {float(trace.speed[0]):.4g} m/s: the run stopped at "
+            f"{float(trace.time[-1]):.3g} s ({trace.failure}) while decaying: no verdict"
+        )
     return StabilityRun(float(np.mean(trace.speed)), stable, verdict, trace)
 
 
@@ -180,12 +188,16 @@ class RampResult:
     Attributes
     ----------
     critical_speed
-        Speed (m/s) at the largest peak of the lateral oscillation: above it the
-        envelope grows, below it decays, so there the growth rate at the current
-        amplitude is zero (for a slow ramp, ``d ln A / dt = sigma(V(t), A)``).
-        From a large-amplitude start this is the nonlinear critical speed; from a
-        small one, the linear critical speed. (The thesis reads its braking run
-        this way: hunting grows until about 27 m/s, then decays.)
+        Speed (m/s) at the maximum of the amplitude envelope: above it the envelope
+        grows, below it decays, so there the growth rate at the current amplitude
+        is zero. For a slow ramp ``d ln A / dt = sigma(V(t), A)``; with ``sigma``
+        linear in ``V`` near its zero, ``ln A`` is a parabola in ``V`` whose vertex
+        is that speed, so the vertex of a least-squares parabola through
+        ``ln|peak|`` against speed (the peaks above ``fit_fraction`` of the
+        largest) is taken: less sensitive to other modes riding on the peaks than
+        the largest peak alone. From a large-amplitude start this is the nonlinear
+        critical speed; from a small one, the linear critical speed. (The thesis
+        reads its braking run this way: hunting grows until about 27 m/s, then decays.)
     extinction_speed
         Speed (m/s) when the peak amplitude last exceeded ``threshold`` times its
         largest value (the oscillation has died out), or ``None`` if it had not by
@@ -202,7 +214,27 @@ class RampResult:
     trace: Trace
 
 
-def ramp_critical_speed(trace: Trace, threshold: float = 0.1) -> RampResult:
+def _envelope_vertex(speeds, amplitude, top, fit_fraction) -> float:
+    """Vertex (m/s) of the parabola ln A(V) through the peaks around the largest one."""
+    low = top
+    while low > 0 and amplitude[low - 1] >= fit_fraction * amplitude[top]:
+        low -= 1
+    high = top
+    while high < amplitude.size - 1 and amplitude[high + 1] >= fit_fraction * amplitude[top]:
+        high += 1
+    v, log_a = speeds[low : high + 1], np.log(amplitude[low : high + 1])
+    if v.size >= 5:
+        curvature, slope, _ = np.polyfit(v - v.mean(), log_a, 2)
+        if curvature < 0.0:
+            vertex = v.mean() - slope / (2.0 * curvature)
+            if v.min() <= vertex <= v.max():
+                return float(vertex)
+    return float(speeds[top])  # too few peaks for a fit: the largest peak
+
+
+def ramp_critical_speed(
+    trace: Trace, threshold: float = 0.1, fit_fraction: float = 0.7
+) -> RampResult:
     """Speed (m/s) at which the hunting of a slowly decelerating run turns to decay.
 
     The peaks of the lateral displacement (:func:`metrics.oscillation_peaks`)
@@ -217,6 +249,8 @@ def ramp_critical_speed(trace: Trace, threshold: float = 0.1) -> RampResult:
     """
     if not 0.0 < threshold < 1.0:
         raise ParameterError("threshold", threshold, "must be between 0 and 1")
+    if not 0.0 < fit_fraction < 1.0:
+        raise ParameterError("fit_fraction", fit_fraction, "must be between 0 and 1")
     start, end = float(trace.speed[0]), float(trace.speed[-1])
     peaks = metrics.oscillation_peaks(trace.time, trace.lateral)
     if len(peaks) < 3:
@@ -235,7 +269,8 @@ def ramp_critical_speed(trace: Trace, threshold: float = 0.1) -> RampResult:
             f"{amplitude[-1]:.3g} m); decelerate further or run longer"
         )
     largest = float(amplitude[top])
-    critical = float(np.interp(peaks.times[top], trace.time, trace.speed))
+    speeds = np.interp(peaks.times, trace.time, trace.speed)
+    critical = _envelope_vertex(speeds, amplitude, top, fit_fraction)
     last = int(np.nonzero(amplitude >= threshold * largest)[0][-1])
     extinction = None
     if last < len(peaks) - 1:
@@ -244,9 +279,9 @@ def ramp_critical_speed(trace: Trace, threshold: float = 0.1) -> RampResult:
 
 
 # ------------------------------------------------------------------ runners
-def _after(time, speed, lateral, start: float, t_end: float, wall: float) -> Trace:
+def _after(time, speed, lateral, start, t_end, wall, failure: str = "") -> Trace:
     keep = time >= start
-    return Trace(time[keep], speed[keep], lateral[keep], float(t_end), float(wall))
+    return Trace(time[keep], speed[keep], lateral[keep], float(t_end), float(wall), failure)
 
 
 def tfr_runners(
@@ -325,34 +360,40 @@ def inertial_runners(
     inertia_y = float(np.asarray(p.wheelset.inertia_tensor)[1, 1])
     mass = p.wheelset.mass + p.bogie_frame.mass + inertia_y / radius**2
 
-    def trace_of(results, wall, duration) -> Trace:
+    def trace_of(results, wall) -> Trace:
         t = results.time
         start = (bump_at + bump_length - float(results.distance[0])) / max(
             float(results.series("forward_speed")[0]), 1e-9
         )
+        failure = "" if results.failure is None else str(results.failure.cause)
         return _after(
             t,
             results.series("forward_speed"),
             results.series("wheelset_lateral_displacement"),
             start,
-            duration,
+            float(t[-1]),
             wall,
+            failure,
         )
 
-    def constant(speed: float) -> Trace:
+    def run(scenario, duration: float) -> Trace:
         wall = _time.perf_counter()
-        res = simulate(
-            model, ConstantSpeed(float(speed), bump), t_end,
-            output_interval=output_interval, rtol=rtol,
-        )  # fmt: skip
-        return trace_of(res, _time.perf_counter() - wall, float(res.time[-1]))
+        try:
+            res = simulate(model, scenario, duration, output_interval=output_interval, rtol=rtol)
+        except IntegrationError as exc:
+            # A run that fails (e.g. in flange contact of a growing oscillation) is judged
+            # on what it computed; the trace says why it stopped.
+            if exc.results is None or len(exc.results.time) < 3:
+                raise
+            res = exc.results
+        return trace_of(res, _time.perf_counter() - wall)
+
+    def constant(speed: float) -> Trace:
+        return run(ConstantSpeed(float(speed), bump), t_end)
 
     def ramp(initial_speed: float, deceleration: float, ramp_end: float) -> Trace:
         torque = require_positive("deceleration", deceleration) * radius * mass
-        wall = _time.perf_counter()
-        scenario = TorqueSequence(initial_speed, [(0.0, -torque)], disturbance=bump)
-        res = simulate(model, scenario, ramp_end, output_interval=output_interval, rtol=rtol)
-        return trace_of(res, _time.perf_counter() - wall, float(res.time[-1]))
+        return run(TorqueSequence(initial_speed, [(0.0, -torque)], disturbance=bump), ramp_end)
 
     return constant, ramp
 

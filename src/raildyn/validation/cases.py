@@ -341,7 +341,8 @@ def case_traction_braking(out: Path, settings: Settings) -> CaseResult:
     model = _model()
     if settings.traction_braking_full_sequence:
         scenario = reference_traction_braking()
-        results = _simulate(model, scenario, 32.0, settings)
+        # To the end of the braking interval: the thesis's numbers need no more.
+        results = _simulate(model, scenario, 31.0, settings)
         traction = (1.0, 14.0)
         braking = (21.0, 31.0)
         runs = [results]
@@ -366,6 +367,12 @@ def case_traction_braking(out: Path, settings: Settings) -> CaseResult:
     case.quantities["rigid_rolling_acceleration_ms2"] = Quantity(
         rigid_rolling_acceleration(5000.0, R0, TOTAL_MASS, SPIN_INERTIA), "m/s^2",
         "T / r0 / (M + I_y / r0^2), spin inertia counted", model="closed form",
+    )  # fmt: skip
+    contact_radius = float(v[0] / results.series("wheelset_spin_speed")[0])
+    case.quantities["rigid_rolling_acceleration_contact_radius_ms2"] = Quantity(
+        rigid_rolling_acceleration(5000.0, contact_radius, TOTAL_MASS, SPIN_INERTIA), "m/s^2",
+        f"as rigid_rolling_acceleration_ms2 with the rolling radius at the contact, "
+        f"{contact_radius:.5f} m (V0 / omega0)", model="closed form",
     )  # fmt: skip
     brake_results = runs[-1]
     summary = interval_summary(brake_results, braking[0], braking[1], R0)

@@ -26,11 +26,18 @@ EXPLANATIONS = {
         "from its own 13.25 m wavelength, VAMPIRE's 0.049 from its profile tables."
     ),
     "wavelength_15ms_m": (
-        "Above Klingel's kinematic value (the cross-check klingel_wavelength_m) because the "
-        "suspension's yaw and lateral stiffness and the contact-angle (gravitational) "
-        "stiffness lengthen the hunting wave; the TFR model (same contact geometry) gives the "
-        "same number. VAMPIRE's 14 m is close; RBD's 13.25 m is the kinematic value of its "
-        "conicity."
+        "Within 4 % of Klingel's kinematic value (klingel_wavelength_m): the finite creep "
+        "coefficients, the frame's inertia and suspension and the gravitational stiffness "
+        "modify the kinematic oscillation. The TFR model (frequency_15ms_tfr_hz, "
+        "wavelength_15ms_tfr_m) and the linear eigenvalue analysis "
+        "(hunting_wavelength_linear_15ms_m) give the same 13.8 m, so the difference from "
+        "Klingel is the model's dynamics, not numerics. VAMPIRE's 14 m is close; RBD's "
+        "13.25 m is the kinematic value of its conicity 0.054."
+    ),
+    "damping_ratio_25ms": (
+        "Negative: at 25 m/s the stand-in runs above its own linear critical speed "
+        "(critical_speed_linear_ms, about 22.6 m/s), so the hunting grows slowly; the "
+        "thesis's 25 m/s run is stable because its critical speed is about 27 m/s."
     ),
     "frequency_15ms_hz": "f = V / wavelength; the difference follows the wavelength's.",
     "frequency_25ms_hz": "f = V / wavelength; wavelength nearly independent of speed.",
@@ -59,7 +66,10 @@ EXPLANATIONS = {
     "traction_acceleration_ms2": (
         "The thesis's 5 % shortfall against 1.05 m/s^2 is the axle's spin inertia, not creep: "
         "rigid rolling with I_y = 112 kg m^2 counted gives 0.995 m/s^2 "
-        "(rigid_rolling_acceleration_ms2); creep slip adds only a tiny constant offset."
+        "(rigid_rolling_acceleration_ms2), and with the stand-in's rolling radius at the "
+        "contact the closed form matches the simulation to 1e-4 "
+        "(rigid_rolling_acceleration_contact_radius_ms2): steady creep shifts the wheel's "
+        "speed by a constant, it does not change the acceleration."
     ),
     "spin_speed_25ms_rads": "V / r at the contact (kinematic_spin_speed_25ms_rads = V / r0).",
     "braking_slip_distance_m": (

@@ -63,12 +63,21 @@ def test_ramp_finds_the_envelope_maximum_at_the_critical_speed():
     deceleration = 0.2
     trace = synthetic_ramp(26.0, deceleration, 60.0)
     result = cs.ramp_critical_speed(trace, threshold=0.1)
-    # The largest peak lies within a quarter period of the envelope maximum.
-    assert result.critical_speed == pytest.approx(VC, abs=deceleration / (4 * FREQ) + 1e-3)
+    # ln A is a parabola in V with its vertex at Vc: the fitted vertex finds it.
+    assert result.critical_speed == pytest.approx(VC, abs=0.01)
     assert result.extinction_speed < result.critical_speed
     # ln(10) of decay below Vc: k (Vc - V)^2 / (2 a) = ln 10.
     expected = VC - np.sqrt(2 * deceleration * np.log(10.0) / K)
     assert result.extinction_speed == pytest.approx(expected, abs=0.1)
+
+
+def test_ramp_vertex_is_robust_to_a_second_mode_on_the_peaks():
+    trace = synthetic_ramp(26.0, 0.25, 50.0)
+    # A small undamped frame mode at another frequency rides on the hunting.
+    wobble = 2e-4 * np.sin(2 * np.pi * 0.63 * trace.time)
+    noisy = cs.Trace(trace.time, trace.speed, trace.lateral + wobble, 50.0, 0.0)
+    result = cs.ramp_critical_speed(noisy)
+    assert result.critical_speed == pytest.approx(VC, abs=0.15)
 
 
 def test_ramp_refuses_runs_that_only_decay_or_only_grow():

@@ -171,3 +171,11 @@ def test_wheel_outside_its_profile_raises_contact_error(pair):
     y[system.n_q + s_right.start + 1] = 1.0  # u_w = 1 m: far off the wheel profile
     with pytest.raises(ContactError, match="right"):
         system.rhs(0.0, y)
+
+
+def test_polach_dry_condition_parameters():
+    """Polach 2005 reduction factors (kA, kS) of the dry condition reach the kernel."""
+    compiled = _tight(wheelset_in_bogie(constant_speed=SPEED, creep_condition="dry"))
+    generic = _tight(compiled.rebuild(compiled=False))
+    y = _disturbed_state(compiled, 0.003, 0.002, 0.05, 0.0)
+    _compare(compiled, generic, y)

@@ -179,3 +179,46 @@ def test_polach_dry_condition_parameters():
     generic = _tight(compiled.rebuild(compiled=False))
     y = _disturbed_state(compiled, 0.003, 0.002, 0.05, 0.0)
     _compare(compiled, generic, y)
+
+
+def test_short_run_follows_the_generic_trajectory(pair):
+    """simulate() with the compiled RHS and projection gives the generic path's motion."""
+    from raildyn.integrate.solver import simulate
+
+    compiled, generic = pair
+    y0 = compiled.initial_state(SPEED, lateral_shift=0.002)
+    runs = [
+        simulate(model.system, y0, 0.03, rtol=1e-8, atol=1e-10, output_interval=0.01)
+        for model in (compiled, generic)
+    ]
+    fast, reference = runs
+    assert fast.steps == reference.steps
+    ws = compiled.coordinates("wheelset")
+    lateral_fast = fast.y[:, ws.start + 1]
+    lateral_reference = reference.y[:, ws.start + 1]
+    assert np.max(np.abs(lateral_fast - lateral_reference)) < 1e-12
+    # the wheelset does move laterally (a real comparison)
+    assert np.max(np.abs(lateral_reference - lateral_reference[0])) > 1e-6
+    # Per evaluation the paths differ by round-off (~1e-13 relative: the condensed
+    # elimination and the full LU order the operations differently); over 37 steps of
+    # 13 stages it accumulates to ~2e-10 of the largest multiplier (the prescribed-speed
+    # force), so the trajectory bound is 1e-9, the single-state bound stays 1e-10.
+    assert np.max(np.abs(fast.multipliers - reference.multipliers)) <= 1e-9 * np.max(
+        np.abs(reference.multipliers)
+    )
+    assert np.max(np.abs(fast.y - reference.y)) < 1e-9
+
+
+def test_straight_run_stays_centred_on_the_manifold():
+    """15 m/s, no disturbance: lateral < 1e-9 m and constraint violation < 1e-9 m."""
+    from raildyn.integrate.projection import constraint_violation
+    from raildyn.integrate.solver import simulate
+
+    model = wheelset_in_bogie(constant_speed=SPEED)
+    result = simulate(model.system, model.initial_state(SPEED), 1.0, output_interval=0.05)
+    ws = model.coordinates("wheelset")
+    assert result.status == "completed"
+    assert np.max(np.abs(result.y[:, ws.start + 1])) < 1e-9
+    states = zip(result.t, result.y, strict=True)
+    worst = max(constraint_violation(model.system, y, t)[0] for t, y in states)
+    assert worst < 1e-9

@@ -46,6 +46,7 @@ from raildyn.contact.normal import hertz_coefficients_kernel
 from raildyn.errors import ConstraintError, ContactError
 from raildyn.multibody import kernels as mbk
 from raildyn.multibody.assembly import assemble_builtin
+from raildyn.multibody.forces import LinearSpringDamper
 from raildyn.profiles.kernels import evaluate
 from raildyn.railway.irregularities import lateral_displacement
 from raildyn.railway.wheel_rail import OK, contact_pair_kernel
@@ -89,6 +90,94 @@ _N_Q, _N_S, _N_C, _WS, _RAIL_R, _RAIL_L, _S_R, _S_L, _ROW_R, _ROW_L, _REACTION =
 _N_PARAMS = 19  # _AXIS takes 3
 
 
+@numba.njit(cache=True, inline="always")
+def _rotate(e0, e1, e2, e3, u0, u1, u2):
+    """``A(theta) u`` of the homogeneous quadratic form (Shabana eq. 2.105), as scalars."""
+    s = e0 * e0 - (e1 * e1 + e2 * e2 + e3 * e3)
+    eu = 2.0 * (e1 * u0 + e2 * u1 + e3 * u2)
+    return (
+        s * u0 + e1 * eu + 2.0 * e0 * (e2 * u2 - e3 * u1),
+        s * u1 + e2 * eu + 2.0 * e0 * (e3 * u0 - e1 * u2),
+        s * u2 + e3 * eu + 2.0 * e0 * (e1 * u1 - e2 * u0),
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def _rotate_rate(a, b, u0, u1, u2):
+    """``d(A(theta) u)/dt = 2 B(theta, theta_dot) u`` for ``a = theta``, ``b = theta_dot``.
+
+    ``A(theta) u = B(theta, theta) u`` with the symmetric bilinear form
+    ``B(a, b) u = (a0 b0 - a.b) u + a (b.u) + b (a.u) + a0 (b x u) + b0 (a x u)``, so the
+    rate is exact for the homogeneous form (equal to ``(d(A u)/d theta) theta_dot``).
+    """
+    a0, a1, a2, a3 = a[0], a[1], a[2], a[3]
+    b0, b1, b2, b3 = b[0], b[1], b[2], b[3]
+    s = a0 * b0 - (a1 * b1 + a2 * b2 + a3 * b3)
+    bu = b1 * u0 + b2 * u1 + b3 * u2
+    au = a1 * u0 + a2 * u1 + a3 * u2
+    return (
+        2.0 * (s * u0 + a1 * bu + b1 * au + a0 * (b2 * u2 - b3 * u1) + b0 * (a2 * u2 - a3 * u1)),
+        2.0 * (s * u1 + a2 * bu + b2 * au + a0 * (b3 * u0 - b1 * u2) + b0 * (a3 * u0 - a1 * u2)),
+        2.0 * (s * u2 + a3 * bu + b3 * au + a0 * (b1 * u1 - b2 * u0) + b0 * (a1 * u1 - a2 * u0)),
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def _add_point_force(rhs, o, theta, u0, u1, u2, f0, f1, f2):
+    """``rhs[o:o+7] += [F, 2 G_bar^T (u x A^T F)]`` (Shabana eq. 7.144), allocation-free."""
+    e0, e1, e2, e3 = theta[0], theta[1], theta[2], theta[3]
+    # A^T F = A(theta with -e) F for the homogeneous form
+    g0, g1, g2 = _rotate(e0, -e1, -e2, -e3, f0, f1, f2)
+    m0 = u1 * g2 - u2 * g1
+    m1 = u2 * g0 - u0 * g2
+    m2 = u0 * g1 - u1 * g0
+    rhs[o] += f0
+    rhs[o + 1] += f1
+    rhs[o + 2] += f2
+    rhs[o + 3] += 2.0 * (-e1 * m0 - e2 * m1 - e3 * m2)
+    rhs[o + 4] += 2.0 * (e0 * m0 - e3 * m1 + e2 * m2)
+    rhs[o + 5] += 2.0 * (e3 * m0 + e0 * m1 - e1 * m2)
+    rhs[o + 6] += 2.0 * (-e2 * m0 + e1 * m1 + e0 * m2)
+
+
+@numba.njit(cache=True)
+def add_spring_dampers(q, qd, body_i, body_j, params, rhs):
+    """Linear spring-dampers along fixed axes into ``rhs`` (allocation-free).
+
+    The same element as :func:`raildyn.multibody.assembly.spring_damper_local`
+    (``params = [u_i(3), u_j(3), d(3), k, c, L0]``, ``F = -(k (d.(r_i - r_j) - L0) +
+    c d.(v_i - v_j)) d`` on ``i`` at ``u_i``, ``-F`` on ``j`` at ``u_j``; ``j < 0`` is
+    ground with ``u_j`` inertial). Written with scalars: the twelve suspension elements
+    cost 1-2 us here against ~9 us through the array helpers.
+    """
+    for k in range(body_i.size):
+        p = params[k]
+        oi = 7 * body_i[k]
+        ti = q[oi + 3 : oi + 7]
+        ri = _rotate(ti[0], ti[1], ti[2], ti[3], p[0], p[1], p[2])
+        vi = _rotate_rate(ti, qd[oi + 3 : oi + 7], p[0], p[1], p[2])
+        gap = 0.0
+        rate = 0.0
+        if body_j[k] < 0:
+            for a in range(3):
+                gap += p[6 + a] * (q[oi + a] + ri[a] - p[3 + a])
+                rate += p[6 + a] * (qd[oi + a] + vi[a])
+        else:
+            oj = 7 * body_j[k]
+            tj = q[oj + 3 : oj + 7]
+            rj = _rotate(tj[0], tj[1], tj[2], tj[3], p[3], p[4], p[5])
+            vj = _rotate_rate(tj, qd[oj + 3 : oj + 7], p[3], p[4], p[5])
+            for a in range(3):
+                gap += p[6 + a] * (q[oi + a] + ri[a] - q[oj + a] - rj[a])
+                rate += p[6 + a] * (qd[oi + a] + vi[a] - qd[oj + a] - vj[a])
+        magnitude = -(p[9] * (gap - p[11]) + p[10] * rate)
+        f0, f1, f2 = magnitude * p[6], magnitude * p[7], magnitude * p[8]
+        _add_point_force(rhs, oi, ti, p[0], p[1], p[2], f0, f1, f2)
+        if body_j[k] >= 0:
+            oj = 7 * body_j[k]
+            _add_point_force(rhs, oj, q[oj + 3 : oj + 7], p[3], p[4], p[5], -f0, -f1, -f2)
+
+
 @numba.njit(cache=True)
 def assemble_wheelset_in_bogie(
     t, q, s, qd, sd, torque, tables, layout, geometry, aug, rhs, residual, time_derivative
@@ -101,6 +190,7 @@ def assemble_wheelset_in_bogie(
     """
     (masses, inertias, con_codes, con_bi, con_bj, con_params, con_rows) = tables[0:7]
     (frc_codes, frc_bi, frc_bj, frc_params, torque_axis) = tables[7:12]
+    (spring_bi, spring_bj, spring_params) = tables[12:15]
     n_q, n_s = layout[_N_Q], layout[_N_S]
     n_qs = n_q + n_s
     assemble_builtin(
@@ -108,6 +198,7 @@ def assemble_wheelset_in_bogie(
         frc_codes, frc_bi, frc_bj, frc_params, n_qs, aug, rhs, residual, time_derivative,
     )  # fmt: skip
     rhs[n_q:n_qs] = 0.0
+    add_spring_dampers(q, qd, spring_bi, spring_bj, spring_params, rhs)
     ws = 7 * layout[_WS]
     rails = (7 * layout[_RAIL_R], 7 * layout[_RAIL_L])
     s_starts = (layout[_S_R], layout[_S_L])
@@ -740,11 +831,16 @@ class CompiledWheelsetInBogie:
                 f"{[f.name for f in python_forces]}"
             )
         self.torque = torque
+        # spring-dampers go to the scalar routine, the other built-in forces (gravity)
+        # to the system's batched assembly
+        spring = system._frc_codes == LinearSpringDamper.kernel_code
+        other = ~spring
         tables = (
             system._masses, system._inertias, system._con_codes, system._con_bi,
-            system._con_bj, system._con_params, system._con_rows, system._frc_codes,
-            system._frc_bi, system._frc_bj, system._frc_params,
-            np.asarray(torque_axis, dtype=float),
+            system._con_bj, system._con_params, system._con_rows, system._frc_codes[other],
+            system._frc_bi[other], system._frc_bj[other], system._frc_params[other],
+            np.asarray(torque_axis, dtype=float), system._frc_bi[spring],
+            system._frc_bj[spring], system._frc_params[spring],
         )  # fmt: skip
         self.tables = tuple(np.ascontiguousarray(a) for a in tables)
         layout = np.zeros(11, dtype=np.int64)

@@ -231,7 +231,7 @@ def _results(
     time = _on_grid(time, output_interval)
     variables = derived_outputs(model, time, states, multipliers, torque=scenario.torque)
     attrs: dict[str, Any] = {
-        "events": "; ".join(f"{name}@{t:.6g}" for name, t in run.events),
+        "events": "; ".join(f"{name}@{t:.12g}" for name, t in run.events),
         "integrator_steps": int(run.steps),
         "wall_time_s": float(wall_time),
         "initial_speed": float(scenario.initial_speed),

@@ -9,7 +9,8 @@ Physics checked against closed forms:
   faster than it rolls (negative slip);
 * heavy braking: the axle equation ``I omega_dot = -T_b + r F`` with the creep force
   ``0 <= F <= mu N`` bounds the time to lock:
-  ``I omega_0 / T_b <= t_lock <= I omega_0 / (T_b - r mu N)``.
+  ``I d_omega / T_b <= t_lock <= I d_omega / (T_b - r mu N)``;
+* braking to a stop below the adhesion limit: rigid rolling, ``t = V0 / a``.
 """
 
 from __future__ import annotations
@@ -117,13 +118,15 @@ def test_heavy_braking_locks_within_the_axle_equation_bounds(model, friction):
     lock = wheel_lock_summary(results, brake_at)
     assert lock is not None, results.attrs["events"]
     assert results.partial is False and results.time[-1] == pytest.approx(lock.lock_time)
-    spin0 = results.series("wheelset spin speed")[0]
+    spin = results.series("wheelset spin speed")
+    spin_change = spin[0] - spin[-1]  # the lock is at omega r0 = 0.5 % of V: 0.25 rad/s
     radius = results.series("rolling radius", "right")[0]
     normal = np.max(
         results.series("normal force", "right") + results.series("normal force", "left")
     )
-    lower = SPIN_INERTIA * spin0 / brake
-    upper = SPIN_INERTIA * spin0 / (brake - radius * friction * normal)
+    assert 0.0 < spin[-1] < 0.3
+    lower = SPIN_INERTIA * spin_change / brake
+    upper = SPIN_INERTIA * spin_change / (brake - radius * friction * normal)
     assert lower < lock.time_to_lock <= upper * (1 + 1e-3)
     assert 20.0 < lock.speed_at_lock < 25.0  # thesis: still over 20 m/s at the lock
     names = [name for name, _ in events_of(results)]
@@ -179,3 +182,18 @@ def test_tfr_comparison_finds_run_scenario_and_nothing_is_written(tmp_path, monk
     assert results.time[-1] == pytest.approx(0.1)
     np.testing.assert_allclose(results.series("applied torque"), 500.0)
     assert list(tmp_path.iterdir()) == []  # write=False: the caller writes its own files
+
+
+@pytest.mark.slow
+def test_braking_to_a_stop_is_not_a_lock(model):
+    # 2000 N m from 0.25 m/s: 4.7 kN of braking force, far below the 33 kN of adhesion.
+    # The creep stiffness grows like 1/V towards rest, so the explicit DOP853 needs ~1e5
+    # steps to get there; the implicit BDF about 40 times fewer.
+    scenario = rd.scenarios.TorqueSequence(0.25, [(0.0, -2000.0)])
+    results = rd.simulate(model, scenario, 1.0, method="BDF")
+    (name, stop), *_ = events_of(results)
+    assert name == "wheelset stopped"
+    radius = results.series("rolling radius", "right")[0]
+    deceleration = rigid_rolling_acceleration(2000.0, radius, TOTAL_MASS, SPIN_INERTIA)
+    assert stop == pytest.approx(0.25 / deceleration, rel=2e-3)
+    assert abs(results.series("forward speed")[-1]) < 1e-9

@@ -21,7 +21,7 @@ Scenarios (reference thesis ch. 4; ``shared/reference/reference_case.md``):
   its reaction on the bogie frame, from ``initial_speed`` (9 DOF).
 * :class:`HeavyBraking`: a brake torque step (25 kN m at 2 s from 25 m/s in
   the thesis) with a given friction coefficient; the run stops when the wheel
-  locks (spin speed down to ``lock_spin_speed``).
+  locks (its circumferential speed down to ``lock_ratio`` of the forward speed).
 
 Every class also builds from the matching section of a scenario file
 (:mod:`raildyn.scenarios.config`) with :func:`scenario_from_config`.
@@ -41,10 +41,16 @@ from raildyn.railway import irregularities as irr
 #: Length (m) over which a kink builds up when none is given (as in the example file).
 DEFAULT_KINK_LENGTH = 2.0
 
-#: Spin speed (rad/s) below which the wheel counts as locked. The wheelset rolls at
-#: about 59 rad/s at 25 m/s; 0.1 rad/s is a creepage of order 1e-3 short of a full
-#: skid, so "time to lock" does not depend on how the solver approaches zero.
-DEFAULT_LOCK_SPIN_SPEED = 0.1
+#: Ratio of the wheel's circumferential speed ``omega r0`` to the forward speed ``V``
+#: below which the wheel counts as locked (a longitudinal creepage of -99.5 %). A
+#: ratio, not a spin speed, so that a wheelset rolling to a stop (``omega r0 = V``
+#: all the way to zero) is not taken for a lock; at 24 m/s the lock is at 0.28 rad/s.
+DEFAULT_LOCK_RATIO = 0.005
+
+#: Circumferential speed (m/s) added to the lock condition so that a wheelset coming to
+#: rest, where the creepages are regularised and ``omega r0 / V`` means little, is
+#: reported as stopped, not locked.
+LOCK_SPEED_FLOOR = 0.01
 
 
 def _finite(name: str, value) -> float:
@@ -291,9 +297,9 @@ class TorqueSequence:
     friction
         Coefficient of friction for this run; ``None`` keeps the model's.
     stop_at_lock
-        Stop the run when the wheel locks (spin speed down to ``lock_spin_speed``).
-    lock_spin_speed
-        Spin speed (rad/s) that counts as locked.
+        Stop the run when the wheel locks (``omega r0 <= lock_ratio V``).
+    lock_ratio
+        Circumferential over forward speed that counts as locked (-).
     """
 
     initial_speed: float
@@ -301,7 +307,7 @@ class TorqueSequence:
     disturbance: Disturbance | None = None
     friction: float | None = None
     stop_at_lock: bool = True
-    lock_spin_speed: float = DEFAULT_LOCK_SPIN_SPEED
+    lock_ratio: float = DEFAULT_LOCK_RATIO
     torque: PiecewiseLinearTorque = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -309,7 +315,9 @@ class TorqueSequence:
         _check_disturbance(self.disturbance)
         if self.friction is not None:
             require_positive("friction", self.friction)
-        require_positive("lock_spin_speed", self.lock_spin_speed)
+        ratio = require_positive("lock_ratio", self.lock_ratio)
+        if ratio >= 1.0:
+            raise ParameterError("lock_ratio", self.lock_ratio, "must be < 1 (1 is rolling)")
         points = tuple((float(t), float(m)) for t, m in _pairs(self.points))
         object.__setattr__(self, "points", points)
         object.__setattr__(self, "torque", PiecewiseLinearTorque(points))
@@ -322,18 +330,34 @@ class TorqueSequence:
         return _with_running_conditions(model, self.disturbance, **changes)
 
     def events(self, model) -> list:
-        """Wheel lock (spin speed falling to ``lock_spin_speed``) and the wheelset stopping.
+        """Wheel lock and the wheelset stopping (forward speed reaching zero).
 
-        Both are terminal: a constant brake torque on a locked wheel would turn it
-        backwards, which a friction brake does not do (the model's torque is a
-        function of time only).
+        Wheel lock: ``g = omega r0 + v_floor - lock_ratio V`` falling through zero
+        (:data:`LOCK_SPEED_FLOOR` ``v_floor``, spin
+        ``omega = 2 (G_bar theta_dot)_y``, nominal radius ``r0``). Both events are
+        terminal (the lock unless ``stop_at_lock`` is False): a constant brake
+        torque on a locked wheel would turn it backwards, which a friction brake
+        does not do, and the model's torque is a function of time only.
         """
-        from raildyn.integrate.events import angular_velocity_event, velocity_event
+        from raildyn.integrate.events import Event, velocity_event
+        from raildyn.multibody.rotations import g_bar_matrix
 
+        system = model.system
         wheelset = model.bodies["wheelset"]
-        lock = angular_velocity_event(
-            model.system, wheelset, 1, self.lock_spin_speed, terminal=self.stop_at_lock,
-            direction=-1, name="wheel lock",
+        coords = system.coordinate_slice(wheelset)
+        theta = slice(coords.start + 3, coords.stop)
+        theta_dot = slice(system.n_qs + coords.start + 3, system.n_qs + coords.stop)
+        forward = system.n_qs + coords.start
+        radius = float(model.wheelset_profiles.nominal_radius)
+        ratio = float(self.lock_ratio)
+
+        def circumferential_minus_forward(t, y):
+            spin = 2.0 * (g_bar_matrix(y[theta]) @ y[theta_dot])[1]
+            return spin * radius + LOCK_SPEED_FLOOR - ratio * y[forward]
+
+        lock = Event(
+            circumferential_minus_forward, terminal=self.stop_at_lock, direction=-1,
+            name="wheel lock",
         )  # fmt: skip
         stop = velocity_event(
             model.system, wheelset, 0, 0.0, terminal=True, direction=-1, name="wheelset stopped"
@@ -366,7 +390,7 @@ def HeavyBraking(  # noqa: N802 - a scenario constructor, named like the classes
     at: float = 2.0,
     friction: float = 0.3,
     disturbance: Disturbance | None = None,
-    lock_spin_speed: float = DEFAULT_LOCK_SPIN_SPEED,
+    lock_ratio: float = DEFAULT_LOCK_RATIO,
 ) -> TorqueSequence:
     """Heavy braking: a brake torque step of ``brake_torque`` (N m) at ``at`` (s).
 
@@ -378,7 +402,7 @@ def HeavyBraking(  # noqa: N802 - a scenario constructor, named like the classes
     start = require_positive("at", at, allow_zero=True)
     return TorqueSequence(
         initial_speed, [(start, 0.0), (start, -brake)], disturbance=disturbance,
-        friction=friction, stop_at_lock=True, lock_spin_speed=lock_spin_speed,
+        friction=friction, stop_at_lock=True, lock_ratio=lock_ratio,
     )  # fmt: skip
 
 

@@ -65,8 +65,8 @@ def wheel_lock_summary(results, brake_time: float) -> WheelLock | None:
     """The wheel lock of a braking run (``None`` if the wheel did not lock).
 
     The lock is the ``"wheel lock"`` event recorded by the run
-    (:meth:`raildyn.scenarios.TorqueSequence.events`), the spin speed falling to the
-    scenario's ``lock_spin_speed``.
+    (:meth:`raildyn.scenarios.TorqueSequence.events`): the wheel's circumferential
+    speed falling to the scenario's ``lock_ratio`` of the forward speed.
     """
     from raildyn.simulation import events_of
 

@@ -113,6 +113,9 @@ def run(
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2) from None
     folder = out if out is not None else Path(config.output.folder)
+    typer.echo(
+        f"running {scenario_file} to t = {config.simulation.t_end:g} s -> {folder}", err=True
+    )
     try:
         with progress_bar(progress) as callback:
             results = run_scenario(config, progress=callback, out=folder, plots=plots)

@@ -116,3 +116,51 @@ def test_demo_help_gives_the_default_time():
     result = runner.invoke(app, ["demo", "--help"])
     assert result.exit_code == 0
     assert "--t-end" in result.output and "10 s" in result.output
+
+
+def test_run_ctrl_c_keeps_partial_results(tmp_path, monkeypatch):
+    from contextlib import contextmanager
+
+    import raildyn.cli.dynamics_cmd as dynamics_cmd
+
+    @contextmanager
+    def interrupting_bar(enabled=True):
+        calls = []
+
+        def update(t, t_end):
+            calls.append(t)
+            if len(calls) == 2:
+                raise KeyboardInterrupt  # as Ctrl-C during the integration
+
+        yield update
+
+    monkeypatch.setattr(dynamics_cmd, "progress_bar", interrupting_bar)
+    case = tmp_path / "case.toml"
+    case.write_text(SCENARIO.replace("t_end = 0.1", "t_end = 2.0"))
+    result = runner.invoke(app, ["run", str(case)])
+    assert result.exit_code == dynamics_cmd.EXIT_INTERRUPTED
+    assert "interrupted at t = " in result.output
+    results = Results.from_netcdf(tmp_path / "results" / "results.nc")
+    assert results.partial and results.failure.cause == "interrupted"
+    assert 0.0 < results.time[-1] < 2.0
+
+
+@pytest.mark.slow
+def test_run_sigint_in_a_real_process(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    case = tmp_path / "case.toml"
+    case.write_text(SCENARIO.replace("t_end = 0.1", "t_end = 60.0"))
+    command = [sys.executable, "-c", "from raildyn.cli import main; main()", "run", str(case)]
+    process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert process.stderr.readline().startswith("running ")
+    time.sleep(8.0)  # model build, static equilibrium, then some integration
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    results = Results.from_netcdf(tmp_path / "results" / "results.nc")
+    assert results.partial and results.failure.cause == "interrupted"
+    assert 0.0 < results.time[-1] < 60.0

@@ -134,9 +134,8 @@ def simulate(
     t_end
         End time (s).
     output_interval
-        Time (s) between outputs. Keep it below half a wheel revolution
-        (``pi r / V``, 0.05 s at 25 m/s) only if you post-process the raw Euler
-        parameters; the rotation angle output does not need it.
+        Time (s) between outputs (the outputs are the integrator's dense output,
+        projected onto the constraints; the step size does not depend on it).
     method, rtol, atol, max_step
         Integrator and tolerances (:func:`raildyn.integrate.solver.simulate`).
     events
@@ -152,9 +151,11 @@ def simulate(
     Returns
     -------
     Results
-        The output variables (names and SI units on each). Partial (with
-        ``results.failure``) if Ctrl-C stopped the run; ``attrs["events"]`` lists
-        the events found as ``"name@time"``.
+        The output variables (names and SI units on each). If Ctrl-C stopped the
+        run: partial (``results.failure.cause == "interrupted"``), up to the end of
+        the last completed chunk (1/200 of the run at most is lost).
+        ``attrs["events"]`` lists the events found as ``"name@time"``
+        (:func:`events_of` reads them back).
 
     Raises
     ------

@@ -160,7 +160,12 @@ class LateralBump:
 Disturbance = LateralKink | LateralBump
 
 
-def _check_disturbance(disturbance) -> None:
+def _check_disturbance(scenario) -> None:
+    """Accept a disturbance object, ``None`` or a ``[scenario.disturbance]`` config section."""
+    disturbance = scenario.disturbance
+    if disturbance is not None and hasattr(disturbance, "type"):
+        disturbance = disturbance_from_config(disturbance)
+        object.__setattr__(scenario, "disturbance", disturbance)
     if disturbance is not None and not isinstance(disturbance, LateralKink | LateralBump):
         raise ParameterError(
             "disturbance", disturbance, "must be None, a LateralKink or a LateralBump"
@@ -258,7 +263,7 @@ class ConstantSpeed:
 
     def __post_init__(self) -> None:
         _speed("speed", self.speed)
-        _check_disturbance(self.disturbance)
+        _check_disturbance(self)
 
     @property
     def initial_speed(self) -> float:
@@ -312,7 +317,7 @@ class TorqueSequence:
 
     def __post_init__(self) -> None:
         _speed("initial_speed", self.initial_speed)
-        _check_disturbance(self.disturbance)
+        _check_disturbance(self)
         if self.friction is not None:
             require_positive("friction", self.friction)
         ratio = require_positive("lock_ratio", self.lock_ratio)

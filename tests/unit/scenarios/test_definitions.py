@@ -171,3 +171,11 @@ def test_torque_sequence_sets_torque_and_friction(model):
     assert configured.torque(3.0) == -25e3
     names = [event.name for event in HeavyBraking().events(configured)]
     assert names == ["wheel lock", "wheelset stopped"]
+
+
+def test_scenario_objects_accept_config_disturbances():
+    from raildyn.scenarios.config import BumpDisturbance, NoDisturbance
+
+    section = BumpDisturbance(type="bump", amplitude=0.002, length=3.0, position=10.0)
+    assert ConstantSpeed(20.0, section).disturbance == LateralBump(0.002, at=10.0, length=3.0)
+    assert TorqueSequence(20.0, [(0, 0)], NoDisturbance(type="none")).disturbance is None

@@ -327,6 +327,7 @@ def case_critical_speed(out: Path, settings: Settings) -> CaseResult:
     axes.set_title(f"ramp method ({label}), cf. Figs. 4.24-4.27", fontsize=9)
     axes.grid(True, alpha=0.3)
     axes.legend(fontsize=8)
+    figure.tight_layout()
     case.figures.append(save_figure(figure, out / "ramp.png"))
     return case
 
@@ -341,8 +342,7 @@ def case_traction_braking(out: Path, settings: Settings) -> CaseResult:
     model = _model()
     if settings.traction_braking_full_sequence:
         scenario = reference_traction_braking()
-        # To the end of the braking interval: the thesis's numbers need no more.
-        results = _simulate(model, scenario, 31.0, settings)
+        results = _simulate(model, scenario, 32.0, settings)
         traction = (1.0, 14.0)
         braking = (21.0, 31.0)
         runs = [results]

@@ -16,9 +16,10 @@ import typer
 from raildyn.cli import app
 from raildyn.errors import IntegrationError, RaildynError
 
-#: Default simulated time (s). 10 s (150 m, about eleven hunting wavelengths) takes
-#: about half a minute of wall time on one core with the current right-hand side
-#: (benchmarks/bench_simulate.py).
+#: Default simulated time (s). 10 s (150 m, about eleven hunting wavelengths) took
+#: 10 s of wall time in all (model, run, files, plots) with the compiled right-hand
+#: side, up to 30 s on a loaded machine or on the first run (compilation);
+#: benchmarks/bench_simulate.py has the figures.
 DEFAULT_T_END = 10.0
 
 DEMO_SPEED = 15.0
@@ -86,8 +87,8 @@ def demo(
         float,
         typer.Option(
             "--t-end",
-            help=f"Simulated time (s). The default {DEFAULT_T_END:g} s takes about half a "
-            "minute to one minute of wall time while the dynamics run in Python.",
+            help=f"Simulated time (s). The default {DEFAULT_T_END:g} s (150 m) takes 10 to 30 s "
+            "of wall time (longer on the first run, which compiles the kernels).",
         ),
     ] = DEFAULT_T_END,
     progress: Annotated[

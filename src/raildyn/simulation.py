@@ -168,6 +168,10 @@ def simulate(
     from raildyn.integrate.solver import simulate as integrate
 
     t_end, output_interval = _check_run(t_end, output_interval)
+    if not all(hasattr(model, a) for a in ("rebuild", "initial_state", "system")):
+        raise ParameterError(
+            "model", type(model).__name__, "must be a vehicle model, e.g. wheelset_in_bogie()"
+        )
     scenario = scenario_from_config(scenario)
     configured = scenario.configure(model)
     y0 = configured.initial_state(scenario.initial_speed)

@@ -131,6 +131,17 @@ def test_profiles_that_do_not_meet_are_named():
         rd.vehicles.wheelset_in_bogie(track=wide)
 
 
+def test_bad_model_and_scenario_are_named(model):
+    from raildyn.errors import ScenarioError
+
+    with pytest.raises(ParameterError, match="model"):
+        rd.simulate("reference", rd.scenarios.ConstantSpeed(15.0), 1.0)
+    with pytest.raises(ScenarioError, match=r"scenario\.type"):
+        rd.simulate(model, {"speed": 15.0}, 1.0)
+    with pytest.raises(ParameterError, match="output_interval"):
+        rd.simulate(model, rd.scenarios.ConstantSpeed(15.0), 1.0, output_interval=2.0)
+
+
 @pytest.mark.parametrize("t_end", [0.0, -1.0, float("nan")])
 def test_bad_end_time(model, t_end):
     with pytest.raises(ParameterError, match="t_end"):

@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import os
 import time as _time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -101,6 +102,40 @@ class _Run:
         return np.concatenate(self.t), np.concatenate(self.y), np.concatenate(self.lam)
 
 
+@contextmanager
+def rich_progress(enabled: bool = True) -> Iterator[Callable[[float, float], None] | None]:
+    """A ``progress(t, t_end)`` callback drawing a rich progress bar with the time remaining."""
+    if not enabled:
+        yield None
+        return
+    from rich.progress import (
+        BarColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    columns = (
+        TextColumn("simulating"),
+        BarColumn(),
+        TextColumn("t = {task.completed:.3g} / {task.total:.3g} s"),
+        TimeElapsedColumn(),
+        TextColumn("remaining"),
+        TimeRemainingColumn(),
+    )
+    with Progress(*columns) as bar:
+        task = None
+
+        def update(t: float, t_end: float) -> None:
+            nonlocal task
+            if task is None:
+                task = bar.add_task("run", total=t_end)
+            bar.update(task, completed=t)
+
+        yield update
+
+
 def _initial_multipliers(system, y0):
     q, s, qd, sd = system.unpack(np.asarray(y0, dtype=float))
     return system.solve(0.0, q, s, qd, sd)[2].copy()
@@ -117,7 +152,7 @@ def simulate(
     atol: float = 1e-9,
     max_step: float = np.inf,
     events: Sequence = (),
-    progress: Callable[[float, float], None] | None = None,
+    progress: Callable[[float, float], None] | bool | None = None,
     out: str | os.PathLike | None = None,
     formats: Sequence[str] = ("netcdf", "csv"),
 ) -> Results:
@@ -142,7 +177,8 @@ def simulate(
         Further event functions ``g(t, y)`` (``terminal``, ``direction``, ``name``).
         The scenario adds its own (wheel lock, wheelset stopped).
     progress
-        Called as ``progress(t, t_end)`` after each chunk of the run.
+        Called as ``progress(t, t_end)`` after each chunk of the run; ``True`` draws
+        a rich progress bar with the time remaining (:func:`rich_progress`).
     out
         Folder to write ``results.nc`` / ``results.csv`` into (atomically).
     formats
@@ -165,6 +201,15 @@ def simulate(
         The integration failed; ``error.results`` holds (and ``out`` receives)
         the results up to ``error.time``.
     """
+    if progress is True:
+        with rich_progress() as bar:
+            return simulate(
+                model, scenario, t_end, output_interval=output_interval, method=method,
+                rtol=rtol, atol=atol, max_step=max_step, events=events, progress=bar, out=out,
+                formats=formats,
+            )  # fmt: skip
+    if progress is not None and not callable(progress):
+        raise ParameterError("progress", progress, "must be None, True or progress(t, t_end)")
     from raildyn.integrate.solver import simulate as integrate
 
     t_end, output_interval = _check_run(t_end, output_interval)

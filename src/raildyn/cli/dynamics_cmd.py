@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated
 
@@ -53,38 +51,11 @@ def info(
         typer.echo(f"  {key.replace('_', ' '):<20} {report[key]}")
 
 
-@contextmanager
-def progress_bar(enabled: bool = True) -> Iterator[Callable[[float, float], None] | None]:
-    """A ``progress(t, t_end)`` callback drawing a rich bar with the time remaining."""
-    if not enabled:
-        yield None
-        return
-    from rich.progress import (
-        BarColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
+def progress_bar(enabled: bool = True):
+    """The rich progress bar of :func:`raildyn.simulation.rich_progress` (or none)."""
+    from raildyn.simulation import rich_progress
 
-    columns = (
-        TextColumn("simulating"),
-        BarColumn(),
-        TextColumn("t = {task.completed:.3g} / {task.total:.3g} s"),
-        TimeElapsedColumn(),
-        TextColumn("remaining"),
-        TimeRemainingColumn(),
-    )
-    with Progress(*columns, transient=False) as bar:
-        task = None
-
-        def update(t: float, t_end: float) -> None:
-            nonlocal task
-            if task is None:
-                task = bar.add_task("run", total=t_end)
-            bar.update(task, completed=t)
-
-        yield update
+    return rich_progress(enabled)
 
 
 @app.command("run")

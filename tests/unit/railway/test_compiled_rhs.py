@@ -26,7 +26,7 @@ def _tight(model):
     model.system.fixed_point_tolerance = 1e-13
     model.system.fixed_point_iterations = 60
     if model.system.evaluator is not None:
-        model.system.evaluator.parameters[12] = 1e-14  # _TOL
+        model.system.evaluator.tolerance = 1e-14
     return model
 
 
@@ -222,3 +222,13 @@ def test_straight_run_stays_centred_on_the_manifold():
     states = zip(result.t, result.y, strict=True)
     worst = max(constraint_violation(model.system, y, t)[0] for t, y in states)
     assert worst < 1e-9
+
+
+def test_bad_tolerance_and_torque_raise_parameter_errors():
+    from raildyn.errors import ParameterError
+
+    model = wheelset_in_bogie(torque=lambda t: float("nan"))
+    with pytest.raises(ParameterError, match="tolerance"):
+        model.system.evaluator.tolerance = -1.0
+    with pytest.raises(ParameterError, match="axle_torque"):
+        model.system.rhs(0.0, model.initial_state(SPEED))

@@ -43,7 +43,7 @@ from raildyn.contact.creep.polach import Polach, polach_contact_kernel
 from raildyn.contact.creepage import creepage_kernel
 from raildyn.contact.kalker import kalker_kernel
 from raildyn.contact.normal import hertz_coefficients_kernel
-from raildyn.errors import ConstraintError, ContactError
+from raildyn.errors import ConstraintError, ContactError, ParameterError
 from raildyn.multibody import kernels as mbk
 from raildyn.multibody.assembly import assemble_builtin
 from raildyn.multibody.forces import LinearSpringDamper
@@ -257,7 +257,7 @@ def contact_kinematics(qw, qwd, qr, qrd, surface, breaks_w, coef_w, r0, offset, 
     """Contact frame, material points and velocities, curvatures of one contact.
 
     The compiled form of :meth:`raildyn.railway.wheel_rail.WheelRailContact.kinematics`.
-    ``out`` (28,): ``t1, t2, n, wheel point u_w (wheelset frame), rail point u_r (rail
+    ``out`` (29,): ``t1, t2, n, wheel point u_w (wheelset frame), rail point u_r (rail
     frame), wheel velocity, rail velocity, wheel omega, rail omega`` (3 each), then
     the Hertz curvature sums ``A, B`` (1/m).
     """
@@ -312,7 +312,7 @@ def contact_kinematics(qw, qwd, qr, qrd, surface, breaks_w, coef_w, r0, offset, 
     wheel_lateral = -f2 / slope**1.5
     rail_lateral = -g2 / (1.0 + g1 * g1) ** 1.5
     out[27] = 0.5 * rolling
-    return 0.5 * (wheel_lateral + rail_lateral)
+    out[28] = 0.5 * (wheel_lateral + rail_lateral)
 
 
 @numba.njit(cache=True)
@@ -508,8 +508,7 @@ def solve_wheelset_in_bogie(t, y, torque, tables, layout, geometry, condensation
     # Right sides: [b, unit Fx, Fy, Mz of the right contact, the same of the left].
     right_sides = np.zeros((n_aug, 7))
     right_sides[:, 0] = rhs
-    kin = np.empty((2, 28))
-    curvature_b = np.empty(2)
+    kin = np.empty((2, 29))
     creep = np.empty((2, 4))  # xi_x, xi_y, spin, v_ref
     for k in range(2):
         sk = s_starts[k]
@@ -520,7 +519,7 @@ def solve_wheelset_in_bogie(t, y, torque, tables, layout, geometry, condensation
         else:
             breaks_w, coef_w, breaks_r, coef_r, irr = wb_l, wc_l, rb_l, rc_l, irr_l
             sigma = 1.0
-        curvature_b[k] = contact_kinematics(
+        contact_kinematics(
             q[ws : ws + 7], qd[ws : ws + 7], q[rk : rk + 7], qd[rk : rk + 7], s[sk : sk + 4],
             breaks_w, coef_w, numbers[k], numbers[2 + k], sigma, breaks_r, coef_r, irr, kin[k],
         )  # fmt: skip
@@ -547,9 +546,9 @@ def solve_wheelset_in_bogie(t, y, torque, tables, layout, geometry, condensation
         right_sides[rk + 3 : rk + 7, col] = mbk.moment_generalized(theta_r, -n)
     hertz = np.empty((2, 2))
     for k in range(2):
-        if not (kin[k, 27] > 0.0 and curvature_b[k] > 0.0):
+        if not (kin[k, 27] > 0.0 and kin[k, 28] > 0.0):
             return NON_CONVEX + k, 0
-        m, n, _, _ = hertz_coefficients_kernel(kin[k, 27], curvature_b[k])
+        m, n, _, _ = hertz_coefficients_kernel(kin[k, 27], kin[k, 28])
         hertz[k, 0], hertz[k, 1] = m, n
     solution = condensed_solve(aug, right_sides, condensation)
     # N_k = -lambda_k[0:3] . n_k = base[k] + sens[k] . f
@@ -571,7 +570,7 @@ def solve_wheelset_in_bogie(t, y, torque, tables, layout, geometry, condensation
         iterations += 1
         for k in range(2):
             a, b, fx, fy, mz = creep_forces_kernel(
-                normal[k], kin[k, 27], curvature_b[k], hertz[k, 0], hertz[k, 1], creep[k, 0],
+                normal[k], kin[k, 27], kin[k, 28], hertz[k, 0], hertz[k, 1], creep[k, 0],
                 creep[k, 1], creep[k, 2], creep[k, 3], p,
             )  # fmt: skip
             forces[3 * k], forces[3 * k + 1], forces[3 * k + 2] = fx, fy, mz
@@ -593,7 +592,7 @@ def solve_wheelset_in_bogie(t, y, torque, tables, layout, geometry, condensation
     # re-evaluate at the converged normal forces so that x and the outputs agree.
     for k in range(2):
         a, b, fx, fy, mz = creep_forces_kernel(
-            normal[k], kin[k, 27], curvature_b[k], hertz[k, 0], hertz[k, 1], creep[k, 0],
+            normal[k], kin[k, 27], kin[k, 28], hertz[k, 0], hertz[k, 1], creep[k, 0],
             creep[k, 1], creep[k, 2], creep[k, 3], p,
         )  # fmt: skip
         forces[3 * k], forces[3 * k + 1], forces[3 * k + 2] = fx, fy, mz
@@ -879,13 +878,23 @@ class CompiledWheelsetInBogie:
         self.iterations = [0, 0]  # [solves, fixed-point iterations]
         self._dydt = np.zeros(2 * system.n_qs)
 
+    @property
+    def tolerance(self) -> float:
+        """Relative change of the normal forces at which the fixed point stops (-)."""
+        return float(self.parameters[_TOL])
+
+    @tolerance.setter
+    def tolerance(self, value: float):
+        value = float(value)
+        if not (math.isfinite(value) and value > 0.0):
+            raise ParameterError("evaluator.tolerance", value, "must be a number > 0")
+        self.parameters[_TOL] = value
+
     def _torque(self, t) -> float:
         if self.torque is None:
             return 0.0
         value = float(self.torque(t))
         if not math.isfinite(value):
-            from raildyn.errors import ParameterError
-
             raise ParameterError(f"axle_torque.torque({t})", value, "must be finite")
         return value
 

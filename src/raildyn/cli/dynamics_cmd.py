@@ -58,6 +58,21 @@ def progress_bar(enabled: bool = True):
     return rich_progress(enabled)
 
 
+def _announced(callback):
+    """``callback`` that also says once, on stderr, that the integration is under way."""
+    started = False
+
+    def update(t: float, t_end: float) -> None:
+        nonlocal started
+        if not started:
+            typer.echo("integrating (Ctrl-C stops and keeps the results)", err=True)
+            started = True
+        if callback is not None:
+            callback(t, t_end)
+
+    return update
+
+
 @app.command("run")
 def run(
     scenario_file: Annotated[Path, typer.Argument(help="Scenario TOML file.")],
@@ -89,7 +104,7 @@ def run(
     )
     try:
         with progress_bar(progress) as callback:
-            results = run_scenario(config, progress=callback, out=folder, plots=plots)
+            results = run_scenario(config, progress=_announced(callback), out=folder, plots=plots)
     except IntegrationError as exc:
         typer.echo(f"error: {exc}; results up to t = {exc.time:.6g} s in {folder}", err=True)
         raise typer.Exit(code=1) from None

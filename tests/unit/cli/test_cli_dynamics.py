@@ -157,7 +157,9 @@ def test_run_sigint_in_a_real_process(tmp_path):
     command = [sys.executable, "-c", "from raildyn.cli import main; main()", "run", str(case)]
     process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     assert process.stderr.readline().startswith("running ")
-    time.sleep(8.0)  # model build, static equilibrium, then some integration
+    # after the model build: the first chunk of the integration is done
+    assert process.stderr.readline().startswith("integrating")
+    time.sleep(1.0)
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130, err

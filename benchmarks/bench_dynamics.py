@@ -4,8 +4,8 @@ Figures (printed and written to ``benchmarks/results/dynamics.json``):
 
 * ``rhs``: microseconds per right-hand side, generic Python path (the reference
   implementation) and compiled evaluator, on states of a running trajectory;
-* ``before``: a short run of the generic path (the state of the tree before the
-  compiled evaluator), 15 m/s with the lateral bump;
+* ``before``, ``before_25``: short runs (1 s) of the generic path (the state of the
+  tree before the compiled evaluator), 15 and 25 m/s with the lateral bump;
 * ``reference_25``: the issue's target run, 25 m/s for 30 s (bump at x = 5 m);
 * ``straight_15``: 15 m/s for 10 s, no disturbance (must stay centred, < 1e-9 m);
 * ``run_15``: 15 m/s for 3 s with the bump, for comparison with the before-figures;
@@ -236,6 +236,10 @@ def main(argv=None):
     before, _, _ = run(model_at(15.0, compiled=False), 15.0, 1.0 * scale)
     figures["before"] = before
     print(f"  {_line(before)}")
+
+    print("before: generic path, 25 m/s with the bump:")
+    figures["before_25"], _, _ = run(model_at(25.0, compiled=False), 25.0, 1.0 * scale)
+    print(f"  {_line(figures['before_25'])}")
 
     print("after: compiled path, 15 m/s with the bump:")
     figures["run_15"], _, _ = run(model_at(15.0), 15.0, 3.0 * scale)

@@ -165,6 +165,7 @@ class WheelsetInBogie:
             constant_speed=None,
             torque=None,
             lateral_shift=lateral_shift,
+            compiled=self.options.get("compiled", True),
         )
         q, s = static.system.initial_state()
         ws = static.coordinates("wheelset")

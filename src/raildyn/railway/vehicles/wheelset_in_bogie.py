@@ -295,7 +295,7 @@ def _assemble(
         fixed_point_tolerance=1e-9,
     )
     creep_forces = WheelRailCreepForces(
-        system, tuple(contact_constraints), creep, parameters.friction, Material()
+        system, tuple(contact_constraints), creep, creep.friction, Material()
     )
     system.add_state_force(creep_forces, uses_multipliers=True)
     system.finalize()

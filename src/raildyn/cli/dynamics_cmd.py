@@ -58,6 +58,26 @@ def progress_bar(enabled: bool = True):
     return rich_progress(enabled)
 
 
+def run_summary(config, results) -> list[str]:
+    """Lines for the end of a run: events, and distance, revolutions and slip per torque phase."""
+    from raildyn.scenarios import scenario_from_config
+    from raildyn.scenarios.summaries import segment_summaries
+    from raildyn.simulation import events_of
+
+    lines = [f"event: {name} at t = {t:.6g} s" for name, t in events_of(results)]
+    scenario = scenario_from_config(config.scenario)
+    if len(results) < 2 or not hasattr(scenario.torque, "breakpoints"):
+        return lines
+    radius = config.model.nominal_radius or 0.425  # the reference case's r0 (m)
+    lines.append(f"phase           distance (m)  revolutions  slip at r = {radius:g} m (m)")
+    for part in segment_summaries(results, scenario.torque.breakpoints, radius):
+        lines.append(
+            f"{part.start:6.2f}-{part.end:6.2f} s  {part.distance:12.3f}  {part.revolutions:11.3f}"
+            f"  {part.slip_distance:10.4f}"
+        )
+    return lines
+
+
 def _announced(callback):
     """``callback`` that also says once, on stderr, that the integration is under way."""
     started = False
@@ -123,6 +143,8 @@ def run(
         )
         raise typer.Exit(code=EXIT_INTERRUPTED)
     typer.echo(f"{results!r}")
+    for line in run_summary(config, results):
+        typer.echo(line)
     for path in sorted(folder.iterdir()):
         if path.suffix in (".nc", ".csv", ".png"):
             typer.echo(str(path))

@@ -4,6 +4,7 @@
   revolutions), distance rolled ``r * rotation`` and the slip distance over an
   interval (the thesis: braking 21-31 s, 74.72 rev, 199.55 m rolled, 199.65 m
   travelled, 0.10 m slip).
+* :func:`segment_summaries`: the same for each phase of a torque sequence.
 * :func:`wheel_lock_summary`: time from the brake application to the wheel
   lock, the speed at the lock.
 * :func:`rigid_rolling_acceleration`: the slip-free estimate of the
@@ -13,6 +14,7 @@
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +51,17 @@ def interval_summary(results, start: float, end: float, rolling_radius: float) -
     return IntervalSummary(
         start, end, distance, rotation, rotation / (2.0 * np.pi), rolling_radius * rotation, slip
     )
+
+
+def segment_summaries(results, breakpoints, rolling_radius: float) -> list[IntervalSummary]:
+    """:func:`interval_summary` between successive ``breakpoints`` (s) inside the run.
+
+    With the breakpoints of a torque sequence (:attr:`PiecewiseLinearTorque.breakpoints`)
+    these are the phases of the run: traction, coasting, braking.
+    """
+    t0, t1 = float(results.time[0]), float(results.time[-1])
+    edges = sorted({t0, t1, *(float(b) for b in breakpoints if t0 < b < t1)})
+    return [interval_summary(results, a, b, rolling_radius) for a, b in itertools.pairwise(edges)]
 
 
 @dataclass(frozen=True)

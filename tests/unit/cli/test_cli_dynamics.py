@@ -166,3 +166,28 @@ def test_run_sigint_in_a_real_process(tmp_path):
     results = Results.from_netcdf(tmp_path / "results" / "results.nc")
     assert results.partial and results.failure.cause == "interrupted"
     assert 0.0 < results.time[-1] < 60.0
+
+
+def test_run_torque_sequence_prints_the_phases(tmp_path):
+    case = tmp_path / "torque.toml"
+    case.write_text(
+        """
+[scenario]
+type = "torque_sequence"
+initial_speed = 10.0
+torque = [[0.0, 5000.0], [0.1, 5000.0], [0.1, -5000.0]]
+[simulation]
+t_end = 0.2
+output_interval = 0.01
+"""
+    )
+    result = runner.invoke(app, ["run", str(case), "--no-progress", "--no-plots"])
+    assert result.exit_code == 0, result.output
+    phases = [line for line in result.output.splitlines() if line.strip().startswith("0.")]
+    assert len(phases) == 2  # 0-0.1 s traction, 0.1-0.2 s braking
+    distance, revolutions, slip = (float(v) for v in phases[0].split()[-3:])
+    # between the whole vehicle accelerating (0.995 m/s^2) and the wheelset alone, its
+    # frame left behind on the springs: (T / r) / (1200 kg + I / r^2) = 6.46 m/s^2
+    assert 1.0 + 0.5 * 0.995 * 0.01 < distance < 1.0 + 0.5 * 6.46 * 0.01
+    assert revolutions == pytest.approx(distance / (2 * 3.14159265 * 0.425), rel=0.01)
+    assert slip < 0.0  # traction

@@ -73,7 +73,7 @@ def test_hunting_of_the_reference_case_at_15_m_s_is_near_vampire(reference_model
 
 def test_two_formulations_agree_at_15_m_s(tmp_path):
     """The issue's acceptance test: wavelength within 3 %, peak lateral within 10 %."""
-    pytest.importorskip("raildyn.simulate", reason="inertial-frame model not available yet")
+    pytest.importorskip("raildyn.simulation", reason="inertial-frame model not available yet")
     from raildyn.tfr.compare import compare
 
     result = compare("v15", tmp_path, critical_speed=False)

@@ -67,7 +67,11 @@ def test_geometry_unknown_profile_is_a_clear_error(tmp_path):
 
 
 def test_demo_writes_profiles_and_geometry(tmp_path):
-    result = runner.invoke(app, ["demo", "--out", str(tmp_path / "demo")])
+    # a short run (0.2 s, 3 m) keeps the test fast; the default 10 s takes ~11 s
+    result = runner.invoke(
+        app, ["demo", "--out", str(tmp_path / "demo"), "--t-end", "0.2", "--no-progress"]
+    )
     assert result.exit_code == 0, result.output
+    assert (tmp_path / "demo" / "dynamics" / "results.nc").is_file()
     assert (tmp_path / "demo" / "geometry" / "summary.json").is_file()
     assert list((tmp_path / "demo" / "profiles").glob("reference_wheel*.png"))

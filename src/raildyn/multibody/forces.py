@@ -229,6 +229,142 @@ class AxisTorque(ForceElement):
         return out
 
 
+#: Default regularisation speed ``omega_0`` (rad/s) of :class:`FrictionBrake`. The brake's
+#: torque/slip slope ``T_max / omega_0`` on the reference wheelset (``T_max`` = 25 kN m,
+#: ``I_y`` = 112 kg m^2) is an eigenvalue ``-T_max / (omega_0 I_y)`` = -1116 1/s, below
+#: the ~2000 1/s of the wheelset's spin mode through the longitudinal creep, so the
+#: explicit integrator's step is not limited by the brake. A held (locked) wheel creeps
+#: at ``omega_0 atanh(T_hold / T_max)``: 0.13 rad/s (0.05 m/s at the tread) when the
+#: brake holds 14 kN m of 25 kN m.
+BRAKE_REGULARISATION_SPEED = 0.2
+
+
+def regularised_sign(omega, omega_0: float):
+    """Smooth sign ``tanh(omega / omega_0)`` of a relative angular velocity (-).
+
+    The regularisation of Coulomb friction used by :class:`FrictionBrake`:
+    odd, monotonic, ``|.| < 1``, with slope ``1 / omega_0`` at zero, so that a
+    friction torque ``-T_max tanh(omega / omega_0)`` always dissipates
+    (``-T omega >= 0``) and a stopped body stays stopped (no reversal).
+
+    Parameters
+    ----------
+    omega
+        Relative angular velocity (rad/s), scalar or array.
+    omega_0
+        Regularisation speed (rad/s), > 0: ``|sign| = 0.76`` at ``omega = omega_0``.
+    """
+    return np.tanh(np.asarray(omega, dtype=float) / omega_0)
+
+
+def relative_axis_spin(q_body, qd_body, q_reaction, qd_reaction, axis) -> float:
+    """Angular velocity (rad/s) of a body relative to another about the body's axis.
+
+    ``omega_rel = (omega_i - omega_j) . (A_i a_bar)`` with ``omega = 2 G theta_dot``
+    (Shabana, *Computational Dynamics*, eq. 2.140); the reaction body's angular
+    velocity is zero for ``q_reaction=None`` (ground). ``q_*``, ``qd_*`` are the 7
+    coordinates and velocities of each body, ``axis`` the unit body-fixed axis.
+    """
+    theta = np.asarray(q_body[3:7], float)
+    axis_inertial = kernels.rotation_h(theta) @ np.asarray(axis, float)
+    omega = 2.0 * kernels.g_mat(theta) @ np.asarray(qd_body[3:7], float)
+    if q_reaction is not None:
+        theta_j = np.asarray(q_reaction[3:7], float)
+        omega = omega - 2.0 * kernels.g_mat(theta_j) @ np.asarray(qd_reaction[3:7], float)
+    return float(omega @ axis_inertial)
+
+
+class FrictionBrake(ForceElement):
+    """A friction brake about a body-fixed axis: ``T = -T_max(t) tanh(omega_rel / omega_0)``.
+
+    A brake (shoe, disc) is a friction device: its torque opposes the rotation of
+    ``body`` relative to the brake's carrier ``reaction_body`` about the axis
+    ``a = A_i a_bar``, and is at most the applied limit ``T_max(t)`` (N m, >= 0). The
+    Coulomb law ``T = -T_max sign(omega_rel)`` (stick at ``omega_rel = 0`` with any
+    torque up to ``T_max``) is regularised by :func:`regularised_sign`. The moment on
+    ``body`` is ``T a``, on ``reaction_body`` ``-T a`` (``Q_theta = 2 G^T M``, Shabana
+    eq. 7.97); its power is ``T omega_rel = -T_max omega_rel tanh(omega_rel /
+    omega_0) <= 0``: it only dissipates.
+
+    Stiffness: ``dT/d omega_rel = -T_max / omega_0`` at ``omega_rel = 0``, an
+    eigenvalue ``-T_max / (omega_0 I)`` for a body of inertia ``I`` about the axis.
+    The default ``omega_0`` (:data:`BRAKE_REGULARISATION_SPEED`) is chosen so that this
+    stays below the stiffest mode of the reference model (see there).
+
+    Parameters
+    ----------
+    body
+        The braked body (the wheelset).
+    axis
+        Unit axis in body coordinates (the axle, ``(0, 1, 0)``).
+    limit
+        ``T_max(t)`` (N m) as a function of time, or a constant; must be finite and >= 0.
+    reaction_body
+        The brake's carrier (the bogie frame), or ``None`` (ground).
+    regularisation_speed
+        ``omega_0`` (rad/s), > 0.
+    """
+
+    def __init__(
+        self,
+        body: RigidBody,
+        axis: Sequence[float],
+        limit: Callable[[float], float] | float,
+        reaction_body: RigidBody | None = None,
+        regularisation_speed: float = BRAKE_REGULARISATION_SPEED,
+        name: str | None = None,
+    ):
+        self.bodies = (body,) if reaction_body is None else (body, reaction_body)
+        self.name = name or f"{body.name}.brake"
+        self.axis = _vector(f"{self.name}.axis", axis, 3, unit=True)
+        self.regularisation_speed = require_positive(
+            f"{self.name}.regularisation_speed", regularisation_speed
+        )
+        if callable(limit):
+            self.limit = limit
+        else:
+            value = float(limit)
+            if not np.isfinite(value) or value < 0.0:
+                raise ParameterError(f"{self.name}.limit", limit, "must be finite and >= 0 N m")
+            self.limit = lambda t, _v=value: _v
+
+    def limit_at(self, t: float) -> float:
+        """``T_max(t)`` (N m), checked: finite and >= 0."""
+        value = float(self.limit(t))
+        if not np.isfinite(value) or value < 0.0:
+            raise ParameterError(f"{self.name}.limit({t})", value, "must be finite and >= 0 N m")
+        return value
+
+    def relative_spin(self, q, qd) -> float:
+        """``omega_rel`` (rad/s) from the local coordinates of the element's bodies."""
+        q = np.asarray(q, float)
+        qd = np.asarray(qd, float)
+        if len(self.bodies) == 1:
+            return relative_axis_spin(q[0:7], qd[0:7], None, None, self.axis)
+        return relative_axis_spin(q[0:7], qd[0:7], q[7:14], qd[7:14], self.axis)
+
+    def torque(self, q, qd, t) -> float:
+        """Brake torque ``T`` (N m) about the axis on ``body`` at a state."""
+        limit = self.limit_at(t)
+        if limit == 0.0:
+            return 0.0
+        return -limit * float(
+            regularised_sign(self.relative_spin(q, qd), self.regularisation_speed)
+        )
+
+    def generalized_forces(self, q, qd, t) -> np.ndarray:
+        value = self.torque(q, qd, t)
+        out = np.zeros(7 * len(self.bodies))
+        if value == 0.0:
+            return out
+        th_i = np.asarray(q[3:7], float)
+        moment = value * (kernels.rotation_h(th_i) @ self.axis)
+        out[3:7] = kernels.moment_generalized(th_i, moment)
+        if len(self.bodies) == 2:
+            out[10:14] = kernels.moment_generalized(np.asarray(q[10:14], float), -moment)
+        return out
+
+
 class PointForce(ForceElement):
     """External force ``F(t)`` (N, inertial) at a body point, optional moment ``M(t)`` (N m)."""
 

@@ -232,3 +232,55 @@ def test_bad_tolerance_and_torque_raise_parameter_errors():
         model.system.evaluator.tolerance = -1.0
     with pytest.raises(ParameterError, match="axle_torque"):
         model.system.rhs(0.0, model.initial_state(SPEED))
+
+
+def _with_spin(model, y, spin):
+    """``y`` with the wheelset's spin about its axle set to ``spin`` (rad/s)."""
+    from raildyn.multibody.kernels import g_bar_mat
+
+    system = model.system
+    q, s, qd, sd = (part.copy() for part in system.unpack(y))
+    ws = model.coordinates("wheelset")
+    theta = q[ws.start + 3 : ws.stop]
+    omega_bar = 2.0 * g_bar_mat(theta) @ qd[ws.start + 3 : ws.stop]
+    omega_bar[1] = spin
+    qd[ws.start + 3 : ws.stop] = 0.5 * g_bar_mat(theta).T @ omega_bar
+    return system.pack(q, s, qd, sd)
+
+
+@pytest.mark.parametrize(
+    ("spin", "state"),
+    [(None, "braking: rolling, the brake sliding at its limit"),
+     (0.05, "locked: the brake holding within its regularisation band"),
+     (0.0, "locked: zero spin")],
+)  # fmt: skip
+def test_friction_brake_path(spin, state):
+    brake = lambda t: 25e3 if t >= 0.2 else 0.0  # noqa: E731
+    compiled = _tight(wheelset_in_bogie(brake=brake))
+    generic = _tight(compiled.rebuild(compiled=False))
+    assert compiled.system.evaluator.brake is not None, state
+    y = compiled.initial_state(SPEED)
+    if spin is not None:
+        y = _with_spin(compiled, y, spin)
+    rates, _ = _compare(compiled, generic, y, t=0.5)
+    # the brake changes the result (the comparison covers the brake terms), and at the
+    # step time it is still off
+    free = _tight(compiled.rebuild(brake=None))
+    change = np.max(np.abs(free.system.rhs(0.5, y) - rates))
+    if spin == 0.0:  # no relative rotation: tanh(0) = 0, no brake torque at all
+        assert change <= 1e-12 * np.max(np.abs(rates))
+    else:
+        assert change > 1e-4 * np.max(np.abs(rates))
+    np.testing.assert_allclose(free.system.rhs(0.1, y), compiled.system.rhs(0.1, y), rtol=1e-12)
+
+
+def test_friction_brake_with_an_axle_torque_and_bad_limit():
+    from raildyn.errors import ParameterError
+
+    compiled = _tight(wheelset_in_bogie(brake=3e3, torque=lambda t: 5e3))
+    generic = _tight(compiled.rebuild(compiled=False))
+    y = _with_spin(compiled, compiled.initial_state(SPEED), 0.1)
+    _compare(compiled, generic, y, t=0.5)
+    bad = wheelset_in_bogie(brake=lambda t: -1.0)
+    with pytest.raises(ParameterError, match=r"brake\.limit"):
+        bad.system.rhs(0.0, bad.initial_state(SPEED))

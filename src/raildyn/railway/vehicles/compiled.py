@@ -15,7 +15,11 @@ implementation for the tests, ``tests/unit/railway/test_compiled_rhs.py``):
    arithmetic into the augmented matrix
    ``[[M, 0, C_q^T], [0, 0, C_s^T], [C_q, C_s, 0]]`` (Shabana, Zaazaa & Sugiyama,
    *Railroad Vehicle Dynamics*, 2008, sec. 5.4);
-3. the axle torque ``Q_theta = 2 G^T M`` (Shabana, *Computational Dynamics*, eq. 7.97);
+3. the axle torque ``Q_theta = 2 G^T M`` (Shabana, *Computational Dynamics*, eq. 7.97),
+   with the friction brake's torque ``-T_max(t) tanh(omega_rel / omega_0)``
+   (:class:`raildyn.multibody.forces.FrictionBrake`) added to it: both act about the
+   axle with their reaction on the bogie frame, so the kernel applies their sum;
+   ``omega_rel`` comes from the state by :func:`brake_torque_kernel`;
 4. the contact kinematics (as :meth:`raildyn.railway.wheel_rail.WheelRailContact.kinematics`).
 
 The creep forces on the wheel are ``F = Fx t1 + Fy t2``, ``M = Mz n`` at the wheel's
@@ -176,6 +180,26 @@ def add_spring_dampers(q, qd, body_i, body_j, params, rhs):
         if body_j[k] >= 0:
             oj = 7 * body_j[k]
             _add_point_force(rhs, oj, q[oj + 3 : oj + 7], p[3], p[4], p[5], -f0, -f1, -f2)
+
+
+@numba.njit(cache=True)
+def brake_torque_kernel(q, qd, body, reaction, axis, limit, regularisation_speed):
+    """Friction-brake torque (N m) about ``A_i axis``: ``-T_max tanh(omega_rel / omega_0)``.
+
+    The compiled form of :meth:`raildyn.multibody.forces.FrictionBrake.torque`:
+    ``omega_rel = (omega_i - omega_j) . A_i a_bar``, ``omega = 2 G theta_dot``; ``body``
+    and ``reaction`` are body indices (``reaction < 0``: ground).
+    """
+    if limit == 0.0:
+        return 0.0
+    oi = 7 * body
+    theta = q[oi + 3 : oi + 7]
+    direction = mbk.rotate(theta, axis)
+    omega = 2.0 * mbk.mv(mbk.g_mat(theta), qd[oi + 3 : oi + 7])
+    if reaction >= 0:
+        oj = 7 * reaction
+        omega -= 2.0 * mbk.mv(mbk.g_mat(q[oj + 3 : oj + 7]), qd[oj + 3 : oj + 7])
+    return -limit * math.tanh(mbk.dot(omega, direction) / regularisation_speed)
 
 
 @numba.njit(cache=True)
@@ -794,9 +818,13 @@ class CompiledWheelsetInBogie:
     creep_parameters
         Table from :func:`creep_parameters`.
     wheelset, reaction_body
-        Wheelset body and the body carrying the axle torque's reaction (or ``None``).
+        Wheelset body and the body carrying the axle torque's and the brake's
+        reaction (or ``None``).
     torque
         ``T(t)`` (N m) about the wheelset's body ``y`` axis, or ``None``.
+    brake
+        A :class:`raildyn.multibody.forces.FrictionBrake` on the wheelset about the
+        same axis with the same reaction body, or ``None``.
     tolerance, max_iterations
         Relative change of the normal forces at which the fixed point stops, and
         the iteration limit.
@@ -811,6 +839,7 @@ class CompiledWheelsetInBogie:
         torque=None,
         torque_axis=(0.0, 1.0, 0.0),
         reaction_body=None,
+        brake=None,
         tolerance: float = 1e-12,
         max_iterations: int = 50,
     ):
@@ -824,12 +853,26 @@ class CompiledWheelsetInBogie:
                 f"the two contacts, got {[c.name for c in system._python_constraints]}"
             )
         python_forces = [f for f in system._python_forces]
-        if len(python_forces) > (0 if torque is None else 1):
+        expected = (0 if torque is None else 1) + (0 if brake is None else 1)
+        if len(python_forces) > expected:
             raise ConstraintError(
                 "compiled wheelset-in-bogie: unsupported Python force elements "
                 f"{[f.name for f in python_forces]}"
             )
         self.torque = torque
+        self.brake = brake
+        if brake is not None:
+            if brake.bodies[0] is not wheelset or not np.allclose(brake.axis, torque_axis):
+                raise ConstraintError(
+                    "compiled wheelset-in-bogie: the brake must act on the wheelset about the "
+                    "axle torque's axis"
+                )
+            brake_reaction = brake.bodies[1] if len(brake.bodies) == 2 else None
+            if brake_reaction is not reaction_body:
+                raise ConstraintError(
+                    "compiled wheelset-in-bogie: the brake's reaction body must be the axle "
+                    "torque's"
+                )
         # spring-dampers go to the scalar routine, the other built-in forces (gravity)
         # to the system's batched assembly
         spring = system._frc_codes == LinearSpringDamper.kernel_code
@@ -890,13 +933,24 @@ class CompiledWheelsetInBogie:
             raise ParameterError("evaluator.tolerance", value, "must be a number > 0")
         self.parameters[_TOL] = value
 
-    def _torque(self, t) -> float:
-        if self.torque is None:
-            return 0.0
-        value = float(self.torque(t))
-        if not math.isfinite(value):
-            raise ParameterError(f"axle_torque.torque({t})", value, "must be finite")
+    def _torque(self, t, q, qd) -> float:
+        """Axle torque plus brake torque (N m) about the axle at ``(t, q, qd)``."""
+        value = 0.0
+        if self.torque is not None:
+            value = float(self.torque(t))
+            if not math.isfinite(value):
+                raise ParameterError(f"axle_torque.torque({t})", value, "must be finite")
+        if self.brake is not None:
+            value += brake_torque_kernel(
+                np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float),
+                self.layout[_WS], self.layout[_REACTION], self.tables[11],
+                self.brake.limit_at(t), self.brake.regularisation_speed,
+            )  # fmt: skip
         return value
+
+    def _state_torque(self, t, y) -> float:
+        n_q, n_qs = self.system.n_q, self.system.n_qs
+        return self._torque(t, y[0:n_q], y[n_qs : n_qs + n_q])
 
     def _raise(self, status, t, s):
         if status == NOT_CONVERGED:
@@ -924,8 +978,8 @@ class CompiledWheelsetInBogie:
         status = assemble_wheelset_in_bogie(
             float(t), np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(s, dtype=float),
             np.ascontiguousarray(qd, dtype=float), np.ascontiguousarray(sd, dtype=float),
-            self._torque(t), self.tables, self.layout, self.geometry, system._aug, system._rhs,
-            system._residual, system._time_derivative,
+            self._torque(t, q, qd), self.tables, self.layout, self.geometry, system._aug,
+            system._rhs, system._residual, system._time_derivative,
         )  # fmt: skip
         if status != OK:
             self._raise(status, t, s)
@@ -934,7 +988,7 @@ class CompiledWheelsetInBogie:
     def _solve_state(self, t, y):
         system = self.system
         status, iterations = solve_wheelset_in_bogie(
-            float(t), y, self._torque(t), self.tables, self.layout, self.geometry,
+            float(t), y, self._state_torque(t, y), self.tables, self.layout, self.geometry,
             self.condensation, self.parameters, system._aug, system._rhs, system._residual,
             system._time_derivative, self.x, self.contact_values,
         )  # fmt: skip
@@ -956,7 +1010,7 @@ class CompiledWheelsetInBogie:
         system = self.system
         y = np.ascontiguousarray(y, dtype=float)
         status, iterations = rhs_wheelset_in_bogie(
-            float(t), y, self._torque(t), self.tables, self.layout, self.geometry,
+            float(t), y, self._state_torque(t, y), self.tables, self.layout, self.geometry,
             self.condensation, self.parameters, system._aug, system._rhs, system._residual,
             system._time_derivative, self.x, self.contact_values, self._dydt,
         )  # fmt: skip
@@ -974,7 +1028,8 @@ class CompiledWheelsetInBogie:
         y = np.ascontiguousarray(y, dtype=float)
         out = np.empty_like(y)
         status, position, velocity, _ = stabilise_wheelset_in_bogie(
-            float(t), y, self._torque(t), self.tables, self.layout, self.geometry, system._aug,
+            float(t), y, self._state_torque(t, y), self.tables, self.layout, self.geometry,
+            system._aug,
             system._rhs, system._residual, system._time_derivative, float(tolerance),
             int(max_iterations), out,
         )  # fmt: skip

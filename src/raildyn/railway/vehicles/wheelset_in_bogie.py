@@ -37,7 +37,13 @@ from raildyn.errors import ParameterError
 from raildyn.integrate.initial import consistent_velocities, static_equilibrium
 from raildyn.multibody.bodies import RigidBody
 from raildyn.multibody.constraints import FixedToGround, PrescribedVelocity, RotationLock
-from raildyn.multibody.forces import AxisTorque, Gravity, LinearSpringDamper
+from raildyn.multibody.forces import (
+    BRAKE_REGULARISATION_SPEED,
+    AxisTorque,
+    FrictionBrake,
+    Gravity,
+    LinearSpringDamper,
+)
 from raildyn.multibody.rotations import g_bar_matrix, to_rotation_sequence
 from raildyn.multibody.system import MultibodySystem
 from raildyn.railway.contact_forces import WheelRailCreepForces
@@ -76,6 +82,7 @@ class WheelsetInBogie:
     irregularities: dict[Side, Irregularity] = field(default_factory=dict)
     static_pose: tuple[np.ndarray, np.ndarray] | None = None
     options: dict = field(default_factory=dict)
+    brake: Callable[[float], float] | None = None
 
     def rebuild(self, **changes) -> WheelsetInBogie:
         """A new model with the same construction arguments except ``changes``.
@@ -86,7 +93,10 @@ class WheelsetInBogie:
         """
         options = {**self.options, **changes}
         model = wheelset_in_bogie(**options)
-        running = {"constant_speed", "torque", "multiplier_coupling", "compiled"}
+        running = {
+            "constant_speed", "torque", "brake", "brake_regularisation_speed",
+            "multiplier_coupling", "compiled",
+        }  # fmt: skip
         if set(changes) <= running:
             model.static_pose = self.static_pose
         return model
@@ -238,6 +248,8 @@ def _assemble(
     lateral_shift=0.0,
     multiplier_coupling="fixed_point",
     compiled=True,
+    brake=None,
+    brake_regularisation_speed=BRAKE_REGULARISATION_SPEED,
 ) -> WheelsetInBogie:
     contacts = wheelset_contacts(wheelset_profiles, track, irregularities)
     q_wheelset, surface = static_contact(contacts, lateral_shift)
@@ -287,6 +299,14 @@ def _assemble(
             wheelset, AXES["y"], torque, reaction_body=frame, name="axle_torque"
         )
         forces.append(axle_torque)
+    friction_brake = None
+    if brake is not None:
+        # a shoe or disc brake on the axle, carried by the bogie frame
+        friction_brake = FrictionBrake(
+            wheelset, AXES["y"], brake, reaction_body=frame,
+            regularisation_speed=brake_regularisation_speed, name="brake",
+        )  # fmt: skip
+        forces.append(friction_brake)
     system = MultibodySystem(
         [rails[0], rails[1], wheelset, frame],
         constraints,
@@ -300,7 +320,7 @@ def _assemble(
     system.add_state_force(creep_forces, uses_multipliers=True)
     system.finalize()
     if compiled:
-        _attach_compiled(system, creep_forces, wheelset, frame, axle_torque)
+        _attach_compiled(system, creep_forces, wheelset, frame, axle_torque, friction_brake)
     return WheelsetInBogie(
         system=system,
         bodies={
@@ -318,10 +338,11 @@ def _assemble(
         constant_speed=constant_speed,
         torque=torque,
         irregularities=dict(irregularities or {}),
+        brake=None if friction_brake is None else friction_brake.limit,
     )
 
 
-def _attach_compiled(system, creep_forces, wheelset, frame, axle_torque):
+def _attach_compiled(system, creep_forces, wheelset, frame, axle_torque, brake=None):
     """Attach the compiled evaluator when the creep model has a compiled form."""
     from raildyn.railway.vehicles.compiled import CompiledWheelsetInBogie, creep_parameters
 
@@ -341,6 +362,7 @@ def _attach_compiled(system, creep_forces, wheelset, frame, axle_torque):
         torque=None if axle_torque is None else axle_torque.torque,
         torque_axis=AXES["y"] if axle_torque is None else axle_torque.axis,
         reaction_body=frame,
+        brake=brake,
     )
     system.attach_evaluator(evaluator)
 
@@ -354,6 +376,8 @@ def wheelset_in_bogie(
     creep_condition: str | None = None,
     constant_speed: float | None = None,
     torque: Callable[[float], float] | float | None = None,
+    brake: Callable[[float], float] | float | None = None,
+    brake_regularisation_speed: float = BRAKE_REGULARISATION_SPEED,
     irregularities: dict[Side, Irregularity] | None = None,
     multiplier_coupling: str = "fixed_point",
     compiled: bool = True,
@@ -380,6 +404,12 @@ def wheelset_in_bogie(
     torque
         Axle torque (N m) about the wheelset axle as a function of time (or a
         constant); its reaction acts on the bogie frame. Positive drives forward.
+    brake, brake_regularisation_speed
+        A friction brake on the axle (:class:`raildyn.multibody.forces.FrictionBrake`):
+        its limit ``T_max(t)`` (N m, >= 0) as a function of time (or a constant), and
+        ``omega_0`` (rad/s). The torque ``-T_max tanh(omega_rel / omega_0)`` opposes the
+        wheelset's rotation relative to the bogie frame, which takes the reaction; unlike
+        a negative ``torque`` it holds a locked wheel instead of turning it backwards.
     irregularities
         Lateral irregularity per rail (:mod:`raildyn.railway.irregularities`).
     multiplier_coupling
@@ -399,6 +429,8 @@ def wheelset_in_bogie(
         "creep_condition": creep_condition,
         "constant_speed": constant_speed,
         "torque": torque,
+        "brake": brake,
+        "brake_regularisation_speed": brake_regularisation_speed,
         "irregularities": irregularities,
         "multiplier_coupling": multiplier_coupling,
         "compiled": compiled,
@@ -424,6 +456,8 @@ def wheelset_in_bogie(
         torque,
         multiplier_coupling=multiplier_coupling,
         compiled=compiled,
+        brake=brake,
+        brake_regularisation_speed=brake_regularisation_speed,
     )
     model.options = options
     return model

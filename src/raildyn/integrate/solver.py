@@ -25,10 +25,26 @@ Output and events
     :func:`scipy.integrate.solve_ivp` (callables with ``terminal`` and
     ``direction``), located with Brent's method on the dense output.
 
+Rejected trial steps
+    A trial step in which the right-hand side cannot be evaluated (the fixed
+    point of the multiplier-dependent creep forces does not converge, a singular
+    augmented matrix, a wheel off its profile: ``ConstraintError`` or
+    ``ContactError``; or a non-finite derivative) is rejected like a step that
+    fails the error test: the solver goes back to the last accepted state and
+    retries with the step divided by :data:`STEP_REDUCTION` (4), and the step
+    after a recovered failure does not grow (Hairer, Norsett & Wanner, *Solving
+    ODEs I*, sec. II.4: no increase right after a rejection). Far from the
+    accepted state such failures are artefacts of a too long step (the
+    first-step guess at 25 m/s tried 49 ms where the creep time constant is
+    ~1 ms); near it they are real, so the run fails only when the step falls
+    below ``min_step``.
+
 Failure
-    A step-size collapse, a singular augmented matrix, a non-finite state or a
-    projection that does not converge raises :class:`~raildyn.errors.IntegrationError`
-    naming the time and the cause, with the results up to that time attached.
+    A step below ``min_step``, a step-size collapse in scipy, a failure of the
+    right-hand side at an accepted state, a non-finite state or a projection
+    that does not converge raises :class:`~raildyn.errors.IntegrationError`
+    naming the time, the step and the cause, with the results up to that time
+    attached.
 """
 
 from __future__ import annotations
@@ -40,11 +56,28 @@ import numpy as np
 from scipy.integrate import BDF, DOP853, RK23, RK45, Radau
 from scipy.optimize import brentq
 
-from raildyn.errors import IntegrationError, ParameterError, RaildynError
+from raildyn.errors import (
+    ConstraintError,
+    ContactError,
+    IntegrationError,
+    ParameterError,
+    RaildynError,
+)
 from raildyn.integrate.projection import constraint_violation, project_positions
 
 METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF}
 STABILIZATIONS = ("projection", "baumgarte", "none")
+
+#: A trial step whose right-hand side fails is retried with the step divided by this.
+STEP_REDUCTION = 4.0
+
+
+class NonFiniteDerivativeError(ConstraintError):
+    """The right-hand side returned NaN or infinite values (names the time)."""
+
+
+#: Errors of the right-hand side inside a trial step that reject the step.
+REJECTING_ERRORS = (ConstraintError, ContactError)
 
 
 @dataclass
@@ -124,7 +157,7 @@ class _Recorder:
         return np.array(self.t), y, lam
 
 
-def _validate(method, stabilization, t0, t_end, output_interval, rtol, atol):
+def _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step):
     if method not in METHODS:
         raise ParameterError("method", method, f"must be one of {sorted(METHODS)}")
     if stabilization not in STABILIZATIONS:
@@ -137,6 +170,8 @@ def _validate(method, stabilization, t0, t_end, output_interval, rtol, atol):
         raise ParameterError("rtol", rtol, "must be > 0")
     if np.any(np.asarray(atol) <= 0):
         raise ParameterError("atol", atol, "must be > 0")
+    if not (np.isfinite(min_step) and min_step > 0):
+        raise ParameterError("min_step", min_step, "must be a finite step > 0 (s)")
 
 
 def simulate(
@@ -155,6 +190,7 @@ def simulate(
     projection_tolerance: float = 1e-10,
     store_multipliers: bool = True,
     max_steps: int = 10_000_000,
+    min_step: float = 1e-9,
 ) -> SimulationResult:
     """Integrate the equations of motion from ``t0`` to ``t_end``.
 
@@ -185,13 +221,17 @@ def simulate(
         Also compute the multipliers at the output times.
     max_steps
         Limit on accepted steps.
+    min_step
+        Smallest step (s) a trial step rejected because the right-hand side failed
+        (``ConstraintError``, ``ContactError``, non-finite values) is retried with;
+        below it the run fails.
 
     Raises
     ------
     IntegrationError
         With ``time``, ``cause`` and the partial ``results``.
     """
-    _validate(method, stabilization, t0, t_end, output_interval, rtol, atol)
+    _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step)
     system._ready()
     if stabilization == "baumgarte" and system.baumgarte is None:
         raise ParameterError(
@@ -213,12 +253,16 @@ def simulate(
 
     def fun(t, y):
         counter["rhs"] += 1
-        return system.rhs(t, y)
+        counter["last_t"] = t
+        derivative = system.rhs(t, y)
+        if not np.all(np.isfinite(derivative)):
+            raise NonFiniteDerivativeError(f"non-finite right-hand side at t = {t:.6g} s")
+        return derivative
 
     wall_start = _time.perf_counter()
     recorder = _Recorder(system, store_multipliers)
     result_events: list[tuple[str, float]] = []
-    stats = {"steps": 0, "projections": 0, "max_pos": 0.0, "max_vel": 0.0}
+    stats = {"steps": 0, "rejected": 0, "projections": 0, "max_pos": 0.0, "max_vel": 0.0}
     out_times = None
     if output_interval is not None:
         n_out = int(np.floor((t_end - t0) / output_interval + 1e-9))
@@ -232,7 +276,8 @@ def simulate(
         return SimulationResult(
             system=system, t=t_arr, y=y_arr, multipliers=lam, events=result_events,
             status=status, message=message, steps=stats["steps"],
-            rejected_steps=0, rhs_evaluations=counter["rhs"], projections=stats["projections"],
+            rejected_steps=stats["rejected"], rhs_evaluations=counter["rhs"],
+            projections=stats["projections"],
             max_position_violation=stats["max_pos"], max_velocity_violation=stats["max_vel"],
             wall_time=_time.perf_counter() - wall_start,
         )  # fmt: skip
@@ -244,15 +289,30 @@ def simulate(
         recorder.add(t0, y0)
         next_out = 1 if out_times is not None else 0
         system.accept(t0, y0)
-        solver = METHODS[method](
-            fun, t0, y0, t_end, rtol=rtol, atol=atol, max_step=max_step,
-            first_step=first_step,
+        solver = _start_solver(
+            METHODS[method], fun, counter, t0, y0, t_end, rtol=rtol, atol=atol,
+            max_step=max_step, first_step=first_step, min_step=min_step,
         )  # fmt: skip
         g_old = [ev(t0, y0) for ev in events]
+        recovering = None  # first rejected trial step (s) of a run of rejections
         while solver.status == "running":
-            message = solver.step()
+            t_accepted, y_accepted = solver.t, np.array(solver.y, dtype=float)
+            h_trial = _proposed_step(solver)
+            try:
+                message = solver.step()
+            except REJECTING_ERRORS as err:
+                recovering = h_trial if recovering is None else recovering
+                h_retry = h_trial / STEP_REDUCTION
+                if h_retry < min_step:
+                    raise _below_min_step(t_accepted, h_retry, min_step, recovering, err) from err
+                stats["rejected"] += 1
+                _retry_from(solver, fun, t_accepted, y_accepted, h_retry)
+                continue
             if solver.status == "failed":
                 raise IntegrationError(solver.t, f"step failed: {message}")
+            if recovering is not None:
+                _no_growth(solver)
+                recovering = None
             stats["steps"] += 1
             if stats["steps"] > max_steps:
                 raise IntegrationError(solver.t, f"more than max_steps = {max_steps} steps")
@@ -368,3 +428,78 @@ def _reset_solver_state(solver, fun, t, y):
         solver.f = fun(t, y)
     if isinstance(solver, BDF):  # BDF keeps y in its difference table
         solver.D[0] = y
+
+
+def _start_solver(solver_class, fun, counter, t0, y0, t_end, *, first_step, min_step, **options):
+    """Create the scipy solver; retry with a shorter first step if the RHS fails.
+
+    Without ``first_step`` scipy guesses one (Hairer, Norsett & Wanner, sec. II.4)
+    from a trial evaluation at ``t0 + h0``; if the right-hand side fails there,
+    the first step is set to a quarter of that trial step, and so on.
+    """
+    first_failure = None
+    while True:
+        try:
+            return solver_class(fun, t0, y0, t_end, first_step=first_step, **options)
+        except REJECTING_ERRORS as err:
+            h_trial = abs(counter.get("last_t", t0) - t0)
+            if first_step is not None:
+                h_trial = min(h_trial, first_step) if h_trial > 0 else first_step
+            if h_trial <= 0.0:  # failed at the initial state itself: a real failure
+                raise
+            first_failure = h_trial if first_failure is None else first_failure
+            first_step = h_trial / STEP_REDUCTION
+            if first_step < min_step:
+                raise _below_min_step(t0, first_step, min_step, first_failure, err) from err
+
+
+def _below_min_step(t, h, min_step, first_failure, err) -> IntegrationError:
+    return IntegrationError(
+        t,
+        f"step {h:.3g} s below min_step = {min_step:.3g} s: the right-hand side failed in "
+        f"every trial step from {first_failure:.3g} s down ({type(err).__name__}: {err})",
+    )
+
+
+def _proposed_step(solver) -> float:
+    """The step (s) the solver will try next: its step size within ``max_step`` and the end."""
+    return float(min(solver.h_abs, solver.max_step, abs(solver.t_bound - solver.t)))
+
+
+def _retry_from(solver, fun, t, y, h):
+    """Set a scipy OdeSolver back to its accepted state ``(t, y)`` with the step ``h``.
+
+    An exception raised inside ``solver.step()`` leaves the explicit Runge-Kutta
+    solvers unchanged (``t, y, f`` are written only when a step is accepted), so
+    only the step size is set. Radau keeps its Jacobian but drops the LU factors
+    (they depend on ``h``), the step history of its predictive controller and the
+    collocation polynomial used as Newton predictor. BDF may have rescaled its
+    difference table to a shorter step before the exception, without storing
+    that step, so the table is rebuilt at order 1 as at a start (its Jacobian kept).
+    """
+    solver.t = t
+    solver.y = y
+    solver.h_abs = h
+    if isinstance(solver, BDF):
+        derivative = fun(t, y)
+        solver.D[:] = 0.0
+        solver.D[0] = y
+        solver.D[1] = derivative * h * solver.direction
+        solver.order = 1
+        solver.n_equal_steps = 0
+        solver.LU = None
+    elif isinstance(solver, Radau):
+        solver.h_abs_old = None
+        solver.error_norm_old = None
+        solver.LU_real = solver.LU_complex = None
+        solver.sol = None
+
+
+def _no_growth(solver):
+    """After a recovered failure the next step is not longer than the one just accepted.
+
+    Applied to the explicit Runge-Kutta solvers, whose step size is a free
+    attribute; BDF's is tied to its difference table and Radau's to its LU factors.
+    """
+    if isinstance(solver, RK23 | RK45 | DOP853):
+        solver.h_abs = min(solver.h_abs, abs(solver.t - solver.t_old))

@@ -79,8 +79,10 @@ class _Run:
         self.events: list[tuple[str, float]] = []
         self.steps = 0
         # Mean step (s) of the last chunk: the next chunk starts with it, as one
-        # uninterrupted run would, instead of scipy's initial-step guess, which can
-        # be far too long on this stiff contact problem.
+        # uninterrupted run would. scipy's first-step guess also works (a trial step
+        # whose creep fixed point fails is retried shorter), but it is often far too
+        # long here (49 ms at 25 m/s, creep time constant ~1 ms): 25 m/s, 10 s took
+        # 90 439 RHS with the guess, 83 945 with the mean step.
         self.step: float | None = None
 
     def add(self, chunk) -> None:

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import raildyn as rd
-from raildyn.conventions import GRAVITY
+from raildyn.conventions import GRAVITY, Side
 from raildyn.errors import IntegrationError, ParameterError
 from raildyn.railway.vehicles import RigidBodyInertia, SpringDamper, Suspension
 from raildyn.railway.vehicles.outputs import wheel_contact_forces
@@ -67,7 +67,13 @@ def test_centred_wheelset_and_contact_distance(model, at_rest):
     right, left = model.creep_forces.states(0.0, *at_rest)
     distance = left.kinematics.point[1] - right.kinematics.point[1]
     assert distance == pytest.approx(1.140, abs=0.005)  # thesis, 1140 mm
-    assert distance == pytest.approx(1.1370, abs=1e-4)  # the stand-in profiles
+    # A 1:20 cone on a head inclined 1:20 touches where the inclined crown's normal is
+    # tilted by exactly 1/20: the head's own crown point, the rail frame's origin. So the
+    # contact points sit at the rail origins, placed by the gauge point alone.
+    from raildyn.railway.reference_case import reference_track
+
+    placement = reference_track().placement(Side.LEFT)
+    assert distance == pytest.approx(2 * placement.lateral_offset, abs=1e-9)
     assert right.kinematics.point[1] == pytest.approx(-left.kinematics.point[1], abs=1e-12)
 
 

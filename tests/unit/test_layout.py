@@ -45,7 +45,7 @@ def test_shallow_head_has_no_gauge_point():
 
 def test_bad_track_and_wheelset_parameters_are_named():
     head = circular_head(0.036, 0.0355)
-    with pytest.raises(ParameterError, match="track.gauge"):
+    with pytest.raises(ParameterError, match=r"track\.gauge"):
         Track(head, gauge=-1.0)
-    with pytest.raises(ParameterError, match="wheelset.wheel"):
+    with pytest.raises(ParameterError, match=r"wheelset\.wheel"):
         WheelsetProfiles(head)

@@ -77,8 +77,8 @@ def test_two_formulations_agree_at_15_m_s(tmp_path):
     from raildyn.tfr.compare import compare
 
     result = compare("v15", tmp_path, critical_speed=False)
-    if result.inertial.results is None:
-        pytest.skip(result.inertial.note)
+    assert result.inertial.results is not None, result.inertial.note
+    assert not result.inertial.results.partial, result.inertial.note
     inertial, tfr = result.inertial.metrics, result.tfr.metrics
     assert tfr["wavelength"] == pytest.approx(inertial["wavelength"], rel=0.03)
     key = "peak wheelset lateral displacement"

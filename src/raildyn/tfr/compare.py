@@ -264,6 +264,8 @@ def rigid_rolling_speed(config, t_end: float) -> tuple[np.ndarray, np.ndarray]:
     before = np.array([scenario.torque_at(float(np.nextafter(time, -np.inf))) for time in t[1:]])
     increments = 0.5 * (after + before) * np.diff(t) / (r0 * mass)
     v = scenario.initial_speed + np.concatenate(([0.0], np.cumsum(increments)))
+    # The TFR creepages divide by V: a stand-in profile that brakes to rest is held
+    # at 1 m/s (stated in the comparison's notes by the caller).
     return t, np.maximum(v, 1.0)
 
 
@@ -287,7 +289,11 @@ def run_inertial(config) -> tuple[Results | None, str]:
 def _amplitude(values: np.ndarray, time: np.ndarray, after: float) -> float:
     """Half the peak-to-peak excursion (N) after time ``after`` (s)."""
     part = values[time >= after]
-    return 0.5 * float(part.max() - part.min()) if part.size else float("nan")
+    if part.size == 0:
+        raise ParameterError(
+            "disturbance_time", after, f"no output after it (the run ends at {time[-1]:.6g} s)"
+        )
+    return 0.5 * float(part.max() - part.min())
 
 
 def run_metrics(
@@ -474,7 +480,7 @@ def compare(case: str, out_dir: str | Path, critical_speed: bool = True) -> Comp
         speed = rigid_rolling_speed(config, float(sim.t_end))
         notes.append(
             "TFR speed V(t): rigid slip-free rolling estimate of the torque sequence "
-            "(no inertial-frame output to take it from)"
+            "(no inertial-frame output to take it from), floored at 1 m/s"
         )
     tfr_results = simulate_tfr(
         model,

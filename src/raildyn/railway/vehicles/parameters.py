@@ -8,6 +8,7 @@ and z, one set on each side, 0.7 m apart laterally, attached on the axle axis.
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
@@ -124,9 +125,11 @@ class WheelsetInBogieParameters:
 
     def with_changes(self, **changes) -> WheelsetInBogieParameters:
         """A copy with fields replaced (validated again)."""
-        unknown = set(changes) - {f.name for f in fields(self)}
-        if unknown:
+        known = [f.name for f in fields(self)]
+        for name in sorted(set(changes) - set(known)):
+            close = difflib.get_close_matches(name, known, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; known: {', '.join(known)}"
             raise ParameterError(
-                ", ".join(sorted(unknown)), None, "unknown parameter of the wheelset-in-bogie model"
+                name, changes[name], "unknown parameter of the wheelset-in-bogie model" + hint
             )
         return replace(self, **changes)

@@ -26,6 +26,7 @@ COMMAND_MODULES = (
     "raildyn.cli.creep_cmd",
     "raildyn.cli.dynamics_cmd",
     "raildyn.cli.demo_cmd",
+    "raildyn.cli.sweep_cmd",
     "raildyn.cli.compare_cmd",
     "raildyn.cli.validate_cmd",
 )

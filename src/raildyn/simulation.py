@@ -174,7 +174,8 @@ def simulate(
         Time (s) between outputs (the outputs are the integrator's dense output,
         projected onto the constraints; the step size does not depend on it).
     method, rtol, atol, max_step
-        Integrator and tolerances (:func:`raildyn.integrate.solver.simulate`).
+        Integrator and tolerances (:func:`raildyn.integrate.solver.simulate`);
+        ``"auto"`` switches between DOP853 and BDF on a stiffness test (runs to rest).
     events
         Further event functions ``g(t, y)`` (``terminal``, ``direction``, ``name``).
         The scenario adds its own (wheel lock, wheelset stopped).
@@ -225,6 +226,7 @@ def simulate(
     system = configured.system
     all_events = [*scenario.events(configured), *events]
     run = _Run(0.0, y0, _initial_multipliers(system, y0))
+    auto_start = "DOP853"  # method="auto": each chunk goes on with the last one's method
     failure: Failure | None = None
     error: IntegrationError | None = None
     wall = _time.perf_counter()
@@ -238,6 +240,7 @@ def simulate(
                     system, y_now, chunk_end, t0=t_now, method=method, rtol=rtol, atol=atol,
                     max_step=max_step, output_interval=output_interval, events=all_events,
                     first_step=None if run.step is None else min(run.step, chunk_end - t_now),
+                    auto_start=auto_start,
                 )  # fmt: skip
             except IntegrationError as exc:
                 if exc.results is not None:
@@ -246,6 +249,8 @@ def simulate(
                 failure = Failure(float(exc.time), str(exc.cause))
                 break
             run.add(chunk)
+            if method == "auto":
+                auto_start = chunk.final_method
             if progress is not None:
                 progress(run.last[0], t_end)
             if chunk.status == "event":

@@ -64,8 +64,11 @@ from raildyn.errors import (
     RaildynError,
 )
 from raildyn.integrate.projection import constraint_violation, project_positions
+from raildyn.integrate.switching import StiffnessSwitch
 
 METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF}
+#: DOP853 while not stiff, BDF while stiff (:mod:`raildyn.integrate.switching`).
+AUTO = "auto"
 STABILIZATIONS = ("projection", "baumgarte", "none")
 
 #: A trial step whose right-hand side fails is retried with the step divided by this.
@@ -97,6 +100,13 @@ class SimulationResult:
         ``[(name, t), ...]`` of the events found.
     status
         ``"completed"``, ``"event"`` (stopped by a terminal event) or ``"failed"``.
+    rejected_steps
+        Trial steps rejected because the right-hand side failed (scipy's own
+        error-test rejections are not counted).
+    method_switches
+        ``[(time, method name), ...]``: where ``method="auto"`` changed method.
+    final_method
+        Name of the scipy solver in use at the end.
     """
 
     system: object
@@ -113,6 +123,8 @@ class SimulationResult:
     max_position_violation: float = 0.0
     max_velocity_violation: float = 0.0
     wall_time: float = 0.0
+    method_switches: list = field(default_factory=list)
+    final_method: str = ""
 
     @property
     def q(self) -> np.ndarray:
@@ -158,8 +170,8 @@ class _Recorder:
 
 
 def _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step):
-    if method not in METHODS:
-        raise ParameterError("method", method, f"must be one of {sorted(METHODS)}")
+    if method not in METHODS and method != AUTO:
+        raise ParameterError("method", method, f"must be {AUTO!r} or one of {sorted(METHODS)}")
     if stabilization not in STABILIZATIONS:
         raise ParameterError("stabilization", stabilization, f"must be one of {STABILIZATIONS}")
     if not np.isfinite(t_end) or t_end <= t0:
@@ -191,6 +203,7 @@ def simulate(
     store_multipliers: bool = True,
     max_steps: int = 10_000_000,
     min_step: float = 1e-9,
+    auto_start: str = "DOP853",
 ) -> SimulationResult:
     """Integrate the equations of motion from ``t0`` to ``t_end``.
 
@@ -204,7 +217,9 @@ def simulate(
     t_end, t0
         End and start times (s).
     method
-        ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``, ``"Radau"`` or ``"BDF"``.
+        ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``, ``"Radau"``, ``"BDF"``, or
+        ``"auto"``: DOP853 while its step is not limited by stability, BDF while it
+        is (braking to rest), see :mod:`raildyn.integrate.switching`.
     rtol, atol
         Local error tolerances of the step-size control.
     max_step, first_step
@@ -225,6 +240,10 @@ def simulate(
         Smallest step (s) a trial step rejected because the right-hand side failed
         (``ConstraintError``, ``ContactError``, non-finite values) is retried with;
         below it the run fails.
+    auto_start
+        With ``method="auto"``: the method to start with, ``"DOP853"`` or ``"BDF"``
+        (a run in pieces continues with the method the previous piece ended with,
+        ``SimulationResult.final_method``).
 
     Raises
     ------
@@ -232,6 +251,8 @@ def simulate(
         With ``time``, ``cause`` and the partial ``results``.
     """
     _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step)
+    if auto_start not in ("DOP853", "BDF"):
+        raise ParameterError("auto_start", auto_start, "must be 'DOP853' or 'BDF'")
     system._ready()
     if stabilization == "baumgarte" and system.baumgarte is None:
         raise ParameterError(
@@ -279,20 +300,24 @@ def simulate(
             rejected_steps=stats["rejected"], rhs_evaluations=counter["rhs"],
             projections=stats["projections"],
             max_position_violation=stats["max_pos"], max_velocity_violation=stats["max_vel"],
-            wall_time=_time.perf_counter() - wall_start,
+            wall_time=_time.perf_counter() - wall_start, method_switches=switches,
+            final_method=type(solver).__name__ if solver is not None else "",
         )  # fmt: skip
 
     t_now = t0
+    switches: list[tuple[float, str]] = []
+    solver = None
+    switcher = StiffnessSwitch() if method == AUTO else None
+    options = {"rtol": rtol, "atol": atol, "max_step": max_step, "min_step": min_step}
     try:
         pos, vel = constraint_violation(system, y0, t0)
         stats["max_pos"], stats["max_vel"] = pos, vel
         recorder.add(t0, y0)
         next_out = 1 if out_times is not None else 0
         system.accept(t0, y0)
-        solver = _start_solver(
-            METHODS[method], fun, counter, t0, y0, t_end, rtol=rtol, atol=atol,
-            max_step=max_step, first_step=first_step, min_step=min_step,
-        )  # fmt: skip
+        first_class = METHODS[auto_start] if method == AUTO else METHODS[method]
+        solver = _start_solver(first_class, fun, counter, t0, y0, t_end, first_step=first_step,
+                               **options)  # fmt: skip
         g_old = [ev(t0, y0) for ev in events]
         recovering = None  # first rejected trial step (s) of a run of rejections
         while solver.status == "running":
@@ -313,6 +338,8 @@ def simulate(
             if recovering is not None:
                 _no_growth(solver)
                 recovering = None
+            # before the projection: the stiffness test reads the step's own stages
+            switch_to = None if switcher is None else switcher.after_step(solver)
             stats["steps"] += 1
             if stats["steps"] > max_steps:
                 raise IntegrationError(solver.t, f"more than max_steps = {max_steps} steps")
@@ -384,6 +411,10 @@ def simulate(
             g_old = [ev(t_new, y_new) for ev in events]
             if out_times is None:
                 recorder.add(t_new, y_new)
+            if switch_to is not None and solver.status == "running":
+                solver = _start_solver(switch_to, fun, counter, t_new, y_new, t_end,
+                                       first_step=t_new - t_old, **options)  # fmt: skip
+                switches.append((t_new, switch_to.__name__))
         system.baumgarte = saved_baumgarte
         return finish("completed", "reached t_end")
     except IntegrationError as err:

@@ -113,7 +113,9 @@ def test_traction_accelerates_like_rigid_rolling(model):
 @pytest.mark.parametrize("friction", [0.1, 0.3])
 def test_heavy_braking_locks_within_the_axle_equation_bounds(model, friction):
     brake_at, brake = 0.05, 25e3
-    scenario = rd.scenarios.HeavyBraking(brake_torque=brake, at=brake_at, friction=friction)
+    scenario = rd.scenarios.HeavyBraking(
+        brake_torque=brake, at=brake_at, friction=friction, stop_at_lock=True
+    )
     results = rd.simulate(model, scenario, t_end=1.5)
     lock = wheel_lock_summary(results, brake_at)
     assert lock is not None, results.attrs["events"]

@@ -9,6 +9,7 @@
 
 from raildyn.scenarios.definitions import (
     ConstantSpeed,
+    FrictionBraking,
     HeavyBraking,
     LateralBump,
     LateralKink,
@@ -25,6 +26,7 @@ from raildyn.scenarios.definitions import (
 
 __all__ = [
     "ConstantSpeed",
+    "FrictionBraking",
     "HeavyBraking",
     "LateralBump",
     "LateralKink",

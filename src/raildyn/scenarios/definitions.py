@@ -19,9 +19,13 @@ Scenarios (reference thesis ch. 4; ``shared/reference/reference_case.md``):
   the reference runs are 15, 25 and 30 m/s with a lateral kink.
 * :class:`TorqueSequence`: a torque about the axle, piecewise linear in time,
   its reaction on the bogie frame, from ``initial_speed`` (9 DOF).
-* :class:`HeavyBraking`: a brake torque step (25 kN m at 2 s from 25 m/s in
-  the thesis) with a given friction coefficient; the run stops when the wheel
-  locks (its circumferential speed down to ``lock_ratio`` of the forward speed).
+* :class:`FrictionBraking`: a friction brake on the axle
+  (:class:`raildyn.multibody.forces.FrictionBrake`, reaction on the bogie frame)
+  with a piecewise-linear limit ``T_max(t)``; it holds a locked wheel instead of
+  turning it backwards, so the run goes on after the lock (recorded as an event)
+  until the speed falls to a floor or the wheelset reaches its flange.
+* :func:`HeavyBraking`: a :class:`FrictionBraking` step (25 kN m at 2 s from
+  25 m/s in the thesis) with a given friction coefficient.
 
 Every class also builds from the matching section of a scenario file
 (:mod:`raildyn.scenarios.config`) with :func:`scenario_from_config`.
@@ -51,6 +55,16 @@ DEFAULT_LOCK_RATIO = 0.005
 #: rest, where the creepages are regularised and ``omega r0 / V`` means little, is
 #: reported as stopped, not locked.
 LOCK_SPEED_FLOOR = 0.01
+
+#: Lateral displacement (m) of the wheelset relative to the track at which a braking run
+#: stops: the reference pair's contact jumps from the tread to the flange at 9.475 mm
+#: (docs/geometry.md); the single-point contact constraint cannot follow a jump, so
+#: the run ends half a millimetre before it.
+DEFAULT_FLANGE_CLEARANCE = 0.009
+
+#: Forward speed (m/s) at which a braking run stops (the creepages are regularised
+#: near standstill and the lateral dynamics there are of no interest).
+DEFAULT_SPEED_FLOOR = 5.0
 
 
 def _finite(name: str, value) -> float:
@@ -344,36 +358,185 @@ class TorqueSequence:
         torque on a locked wheel would turn it backwards, which a friction brake
         does not do, and the model's torque is a function of time only.
         """
-        from raildyn.integrate.events import Event, velocity_event
-        from raildyn.multibody.rotations import g_bar_matrix
-
-        system = model.system
-        wheelset = model.bodies["wheelset"]
-        coords = system.coordinate_slice(wheelset)
-        theta = slice(coords.start + 3, coords.stop)
-        theta_dot = slice(system.n_qs + coords.start + 3, system.n_qs + coords.stop)
-        forward = system.n_qs + coords.start
-        radius = float(model.wheelset_profiles.nominal_radius)
-        ratio = float(self.lock_ratio)
-
-        def circumferential_minus_forward(t, y):
-            spin = 2.0 * (g_bar_matrix(y[theta]) @ y[theta_dot])[1]
-            return spin * radius + LOCK_SPEED_FLOOR - ratio * y[forward]
-
-        lock = Event(
-            circumferential_minus_forward, terminal=self.stop_at_lock, direction=-1,
-            name="wheel lock",
-        )  # fmt: skip
-        stop = velocity_event(
-            model.system, wheelset, 0, 0.0, terminal=True, direction=-1, name="wheelset stopped"
-        )
-        return [lock, stop]
+        return _lock_and_stop_events(model, self.lock_ratio, self.stop_at_lock)
 
     def describe(self) -> str:
         pts = ", ".join(f"[{t:g} s, {m:g} N m]" for t, m in self.points)
         extra = f", {self.disturbance.describe()}" if self.disturbance else ""
         mu = f", friction {self.friction:g}" if self.friction is not None else ""
         return f"torque sequence from {self.initial_speed:g} m/s: {pts}{mu}{extra}"
+
+
+def flange_contact_event(model, disturbance=None, clearance: float = DEFAULT_FLANGE_CLEARANCE):
+    """Terminal event ``"flange contact"``: ``|y_wheelset - d(x_wheelset)|`` reaching ``clearance``.
+
+    ``d(x)`` is the track's lateral alignment under the wheelset (the disturbance's
+    irregularity; 0 without one), ``clearance`` (m) the lateral displacement relative
+    to the track at which the run stops (:data:`DEFAULT_FLANGE_CLEARANCE`).
+    """
+    from raildyn.integrate.events import Event
+
+    clearance = require_positive("flange_clearance", clearance)
+    lateral = model.system.coordinate_slice(model.bodies["wheelset"]).start + 1
+    shape = None if disturbance is None else disturbance.irregularity()
+
+    def clearance_left(t, y):
+        track = 0.0 if shape is None else float(shape(y[lateral - 1]))
+        return clearance - abs(y[lateral] - track)
+
+    return Event(clearance_left, terminal=True, direction=-1, name="flange contact")
+
+
+def _lock_and_stop_events(model, lock_ratio: float, stop_at_lock: bool) -> list:
+    """The wheel-lock event (``g = omega r0 + v_floor - lock_ratio V`` falling through
+    zero) and the wheelset-stopped event (terminal), see :meth:`TorqueSequence.events`."""
+    from raildyn.integrate.events import Event, velocity_event
+    from raildyn.multibody.rotations import g_bar_matrix
+
+    system = model.system
+    wheelset = model.bodies["wheelset"]
+    coords = system.coordinate_slice(wheelset)
+    theta = slice(coords.start + 3, coords.stop)
+    theta_dot = slice(system.n_qs + coords.start + 3, system.n_qs + coords.stop)
+    forward = system.n_qs + coords.start
+    radius = float(model.wheelset_profiles.nominal_radius)
+    ratio = float(lock_ratio)
+
+    def circumferential_minus_forward(t, y):
+        spin = 2.0 * (g_bar_matrix(y[theta]) @ y[theta_dot])[1]
+        return spin * radius + LOCK_SPEED_FLOOR - ratio * y[forward]
+
+    lock = Event(
+        circumferential_minus_forward, terminal=stop_at_lock, direction=-1, name="wheel lock"
+    )
+    stop = velocity_event(
+        model.system, wheelset, 0, 0.0, terminal=True, direction=-1, name="wheelset stopped"
+    )
+    return [lock, stop]
+
+
+@dataclass(frozen=True)
+class FrictionBraking:
+    """A friction brake on the axle from ``initial_speed``; the run continues after a lock.
+
+    The brake (:class:`raildyn.multibody.forces.FrictionBrake`, carried by the bogie
+    frame) applies ``-T_max(t) tanh(omega_rel / omega_0)``: the full limit while the
+    wheel turns, and only what holds the wheel once it has stopped turning. So a
+    brake stronger than the adhesion (``mu N r0``) locks the wheel and then holds it
+    while the wheelset skids; the run goes on, recording the lock, until
+
+    * the forward speed falls to ``speed_floor`` (event ``"speed floor"``),
+    * the wheelset's lateral displacement relative to the track reaches
+      ``flange_clearance`` (event ``"flange contact"``), or
+    * the wheelset stops (``"wheelset stopped"``);
+
+    all terminal, and the results up to the event are kept.
+
+    Parameters
+    ----------
+    initial_speed
+        Forward speed (m/s) at the start, rolling without slip.
+    points
+        ``[(time (s), limit (N m)), ...]`` of the brake limit ``T_max(t)`` >= 0,
+        piecewise linear (:class:`PiecewiseLinearTorque`).
+    disturbance, friction
+        As for :class:`TorqueSequence`.
+    stop_at_lock
+        Stop at the wheel lock instead of going on (default False).
+    lock_ratio
+        Circumferential over forward speed that counts as locked (-).
+    speed_floor
+        Forward speed (m/s) at which the run stops, >= 0.
+    flange_clearance
+        Lateral displacement (m) relative to the track at which the run stops, > 0.
+    regularisation_speed
+        The brake's ``omega_0`` (rad/s), see
+        :data:`raildyn.multibody.forces.BRAKE_REGULARISATION_SPEED`.
+
+    Attributes
+    ----------
+    limit
+        ``T_max(t)`` (N m).
+    torque
+        The commanded brake torque ``-T_max(t)`` (N m), the run's "applied torque"
+        output: the friction torque transmitted equals it while the brake slides and
+        is smaller while the brake holds a locked wheel.
+    """
+
+    initial_speed: float
+    points: Sequence[tuple[float, float]]
+    disturbance: Disturbance | None = None
+    friction: float | None = None
+    stop_at_lock: bool = False
+    lock_ratio: float = DEFAULT_LOCK_RATIO
+    speed_floor: float = DEFAULT_SPEED_FLOOR
+    flange_clearance: float = DEFAULT_FLANGE_CLEARANCE
+    regularisation_speed: float | None = None
+    limit: PiecewiseLinearTorque = field(init=False, repr=False)
+    torque: PiecewiseLinearTorque = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        from raildyn.multibody.forces import BRAKE_REGULARISATION_SPEED
+
+        _speed("initial_speed", self.initial_speed)
+        _check_disturbance(self)
+        if self.friction is not None:
+            require_positive("friction", self.friction)
+        ratio = require_positive("lock_ratio", self.lock_ratio)
+        if ratio >= 1.0:
+            raise ParameterError("lock_ratio", self.lock_ratio, "must be < 1 (1 is rolling)")
+        floor = require_positive("speed_floor", self.speed_floor, allow_zero=True)
+        if floor >= self.initial_speed:
+            raise ParameterError(
+                "speed_floor", self.speed_floor, f"must be below initial_speed {self.initial_speed}"
+            )
+        require_positive("flange_clearance", self.flange_clearance)
+        if self.regularisation_speed is None:
+            object.__setattr__(self, "regularisation_speed", BRAKE_REGULARISATION_SPEED)
+        require_positive("regularisation_speed", self.regularisation_speed)
+        points = tuple((float(t), float(m)) for t, m in _pairs(self.points))
+        for k, (_, value) in enumerate(points):
+            if value < 0.0:
+                raise ParameterError(
+                    f"points[{k}].limit", value, "a brake limit must be >= 0 N m (it is a "
+                    "magnitude: the brake opposes the rotation)",
+                )  # fmt: skip
+        object.__setattr__(self, "points", points)
+        object.__setattr__(self, "limit", PiecewiseLinearTorque(points))
+        object.__setattr__(self, "torque", PiecewiseLinearTorque(tuple((t, -m) for t, m in points)))
+
+    def configure(self, model):
+        """The model with the friction brake, the disturbance and the friction (9 DOF)."""
+        changes = {
+            "constant_speed": None,
+            "torque": None,
+            "brake": self.limit,
+            "brake_regularisation_speed": float(self.regularisation_speed),
+        }
+        if self.friction is not None:
+            changes["friction"] = float(self.friction)
+        return _with_running_conditions(model, self.disturbance, **changes)
+
+    def events(self, model) -> list:
+        """Wheel lock (recorded), wheelset stopped, speed floor and flange contact."""
+        from raildyn.integrate.events import velocity_event
+
+        events = _lock_and_stop_events(model, self.lock_ratio, self.stop_at_lock)
+        system = model.system
+        wheelset = model.bodies["wheelset"]
+        floor = velocity_event(
+            system, wheelset, 0, float(self.speed_floor), terminal=True, direction=-1,
+            name="speed floor",
+        )  # fmt: skip
+        events.append(floor)
+        events.append(flange_contact_event(model, self.disturbance, self.flange_clearance))
+        return events
+
+    def describe(self) -> str:
+        pts = ", ".join(f"[{t:g} s, {m:g} N m]" for t, m in self.points)
+        extra = f", {self.disturbance.describe()}" if self.disturbance else ""
+        mu = f", friction {self.friction:g}" if self.friction is not None else ""
+        return f"friction brake from {self.initial_speed:g} m/s, limit {pts}{mu}{extra}"
 
 
 def _pairs(points) -> list:
@@ -396,18 +559,24 @@ def HeavyBraking(  # noqa: N802 - a scenario constructor, named like the classes
     friction: float = 0.3,
     disturbance: Disturbance | None = None,
     lock_ratio: float = DEFAULT_LOCK_RATIO,
-) -> TorqueSequence:
-    """Heavy braking: a brake torque step of ``brake_torque`` (N m) at ``at`` (s).
+    stop_at_lock: bool = False,
+    speed_floor: float = DEFAULT_SPEED_FLOOR,
+    flange_clearance: float = DEFAULT_FLANGE_CLEARANCE,
+) -> FrictionBraking:
+    """Heavy braking: a friction brake applied with ``brake_torque`` (N m) at ``at`` (s).
 
     Thesis ch. 4: 25 kN m at 2 s from 25 m/s; with friction 0.3 the wheel
     locks in about 1 s (adhesion allows about 14 kN m), with 0.1 in under
-    0.5 s. The run stops at the wheel lock.
+    0.5 s, and then the wheelset skids with the wheel held by the brake. The run
+    goes on after the lock until ``speed_floor`` or ``flange_clearance`` (see
+    :class:`FrictionBraking`); ``stop_at_lock=True`` ends it at the lock.
     """
     brake = require_positive("brake_torque", brake_torque)
     start = require_positive("at", at, allow_zero=True)
-    return TorqueSequence(
-        initial_speed, [(start, 0.0), (start, -brake)], disturbance=disturbance,
-        friction=friction, stop_at_lock=True, lock_ratio=lock_ratio,
+    return FrictionBraking(
+        initial_speed, [(start, 0.0), (start, brake)], disturbance=disturbance,
+        friction=friction, stop_at_lock=stop_at_lock, lock_ratio=lock_ratio,
+        speed_floor=speed_floor, flange_clearance=flange_clearance,
     )  # fmt: skip
 
 

@@ -46,10 +46,11 @@ class Settings:
     bisection_tolerance: float
     ramp_deceleration: float
     output_interval: float = 0.005
+    variable_speed_t_end: float = 16.0
 
 
-FULL = Settings("full", 8.0, 6.0, True, 0.0, 5.0, "inertial", 8.0, 0.5, 0.25)
-QUICK = Settings("quick", 5.0, 3.0, False, 2.0, 4.0, "tfr", 12.0, 0.25, 0.1)
+FULL = Settings("full", 8.0, 6.0, True, 0.0, 12.0, "inertial", 8.0, 0.5, 0.25)
+QUICK = Settings("quick", 5.0, 3.0, False, 2.0, 6.0, "tfr", 12.0, 0.25, 0.1, 0.005, 16.0)
 
 
 @dataclass
@@ -402,22 +403,67 @@ def case_traction_braking(out: Path, settings: Settings) -> CaseResult:
     return case
 
 
+#: Disturbances of the heavy-braking runs: a 1 mm kink (the skidding wheelset's own,
+#: nearly linear, response over several seconds) and the reference 5 mm kink.
+SMALL_KINK = 0.001
+
+
+def _plot_lateral_yaw(runs, out: Path, title: str) -> Path:
+    """Wheelset lateral displacement relative to the track and yaw against time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from raildyn.results.plots import save_figure
+
+    figure = Figure(figsize=(7.5, 5.0))
+    lateral, yaw = figure.add_subplot(2, 1, 1), figure.add_subplot(2, 1, 2, sharex=None)
+    for results, label, lock in runs:
+        centre = float(results.attrs.get("disturbance_equilibrium", 0.0))
+        y = results.series("wheelset_lateral_displacement") - centre
+        lateral.plot(results.time, 1e3 * y, lw=1.0, label=label)
+        yaw.plot(results.time, 1e3 * results.series("wheelset_yaw_angle"), lw=1.0, label=label)
+        if lock is not None:
+            for axes in (lateral, yaw):
+                axes.axvline(lock, color="k", lw=0.6, ls=":")
+    lateral.set_ylabel("lateral rel. to track (mm)")
+    yaw.set_ylabel("yaw (mrad)")
+    yaw.set_xlabel("time (s); dotted: wheel lock")
+    lateral.set_title(title, fontsize=9)
+    for axes in (lateral, yaw):
+        axes.grid(True, alpha=0.3)
+        axes.legend(fontsize=8)
+    figure.tight_layout()
+    return save_figure(figure, out)
+
+
 def _heavy_braking(name, friction, out, settings) -> CaseResult:
-    from raildyn.scenarios import HeavyBraking
-    from raildyn.scenarios.summaries import wheel_lock_summary
+    from raildyn.conventions import GRAVITY
+    from raildyn.scenarios import HeavyBraking, LateralKink, reference_disturbance
+    from raildyn.scenarios.summaries import lateral_response, wheel_lock_summary
     from raildyn.validation.checks import adhesion_brake_torque, rigid_lock_time
 
     case = CaseResult(name, f"Heavy braking 25 kN m at 2 s from 25 m/s, friction {friction}")
-    results = _simulate(_model(), HeavyBraking(friction=friction), settings.heavy_braking_t_end,
-                        settings)  # fmt: skip
-    case.simulated_time = float(results.time[-1])
-    lock = wheel_lock_summary(results, 2.0)
     tag = f"mu{round(friction * 10):02d}"
+    model = _model()
+    runs = {}
+    for label, kink in (("1 mm kink", LateralKink(SMALL_KINK, at=20.0)),
+                        ("5 mm kink", reference_disturbance())):  # fmt: skip
+        scenario = HeavyBraking(friction=friction, disturbance=kink)
+        runs[label] = _simulate(model, scenario, settings.heavy_braking_t_end, settings)
+    case.simulated_time = float(sum(r.time[-1] for r in runs.values()))
+    results = runs["1 mm kink"]
+    lock = wheel_lock_summary(results, 2.0)
     case.quantities[f"lock_time_{tag}_s"] = Quantity(
         None if lock is None else lock.time_to_lock, "s",
         "no wheel lock in the run" if lock is None
-        else f"from the brake step to the lock; speed at lock {lock.speed_at_lock:.2f} m/s",
+        else "from the brake step to the lock (omega r0 <= 0.5 % of V); friction brake "
+        "-T_max tanh(omega_rel / 0.2 rad/s), reaction on the frame",
     )  # fmt: skip
+    case.quantities[f"speed_at_lock_{tag}_ms"] = Quantity(
+        None if lock is None else lock.speed_at_lock, "m/s", "forward speed at the lock"
+    )
     case.quantities[f"rigid_lock_time_{tag}_s"] = Quantity(
         rigid_lock_time(25e3, friction, TOTAL_MASS, R0, SPIN_INERTIA, 25.0), "s",
         "I_y (V / r0) / (T - mu M g r0)", model="closed form",
@@ -427,16 +473,79 @@ def _heavy_braking(name, friction, out, settings) -> CaseResult:
             adhesion_brake_torque(friction, TOTAL_MASS, R0), "N m", "mu M g r0",
             model="closed form",
         )  # fmt: skip
+    if lock is None:
+        case.notes.append("the wheel did not lock: no skid to measure")
+        return case
+    t, v = results.time, results.series("forward_speed")
+    skid = (t >= lock.lock_time + 0.3) & (t <= t[-1] - 0.1)
+    if skid.sum() > 10:
+        case.quantities[f"skid_deceleration_{tag}_ms2"] = Quantity(
+            -float(np.polyfit(t[skid], v[skid], 1)[0]), "m/s^2",
+            f"slope of the speed after the lock; sliding friction alone gives mu g = "
+            f"{friction * GRAVITY:.4f} m/s^2 (the whole weight on the rails, the locked "
+            "wheel's tread sliding at the forward speed)",
+        )  # fmt: skip
+    held = results.series("wheelset_spin_speed")[skid]
+    if held.size:
+        hold = min(adhesion_brake_torque(friction, TOTAL_MASS, R0) / 25e3, 0.999)
+        case.quantities[f"held_spin_{tag}_rads"] = Quantity(
+            float(np.mean(held)), "rad/s",
+            "spin of the held wheel: the brake's regularisation omega_0 atanh(T_hold / T_max) "
+            f"with T_hold ~ mu M g r0 gives {0.2 * np.arctanh(hold):.4f} rad/s",
+        )  # fmt: skip
+    for label, run in runs.items():
+        run_lock = wheel_lock_summary(run, 2.0)
+        if run_lock is None or run.time[-1] <= run_lock.lock_time + 0.05:
+            continue
+        response = lateral_response(run, run_lock.lock_time)
+        key = "small_kink" if label.startswith("1") else "reference_kink"
+        kind = (
+            f"oscillating, {response.zero_crossings} zero crossings"
+            if response.oscillating
+            else f"no oscillation ({response.zero_crossings} zero crossings)"
+        )
+        ending = response.end_event or "end of the run"
+        case.quantities[f"skid_lateral_frequency_{tag}_{key}_hz"] = Quantity(
+            response.frequency,
+            "Hz",
+            f"{label}: lateral displacement relative to the track after the lock, {kind}",
+        )
+        case.quantities[f"skid_lateral_growth_rate_{tag}_{key}_per_s"] = Quantity(
+            response.growth_rate, "1/s",
+            f"{label}: "
+            + ("slope of ln|peak| of the half-cycle peaks" if response.oscillating
+               else "slope of ln|y| over the second half of the skid"),
+        )  # fmt: skip
+        case.quantities[f"skid_largest_lateral_{tag}_{key}_m"] = Quantity(
+            response.largest_lateral, "m",
+            f"{label}: largest lateral displacement relative to the track after the lock; "
+            f"largest yaw {response.largest_yaw * 1e3:.3f} mrad, final yaw "
+            f"{response.final_yaw * 1e3:.3f} mrad",
+        )  # fmt: skip
+        case.quantities[f"skid_yaw_trend_{tag}_{key}_rads"] = Quantity(
+            response.yaw_trend,
+            "rad/s",
+            f"{label}: least-squares slope of the wheelset yaw angle after the lock",
+        )
+        case.quantities[f"skid_end_time_{tag}_{key}_s"] = Quantity(
+            float(run.time[-1]), "s",
+            f"{label}: the run ended by {ending} at {run.time[-1]:.3f} s "
+            f"({run.time[-1] - run_lock.lock_time:.3f} s after the lock), speed "
+            f"{run.series('forward_speed')[-1]:.2f} m/s",
+        )  # fmt: skip
     case.figures.append(_plot(
         [(results, "wheelset_spin_speed", "spin speed (rad/s)", None),
          (results, "forward_speed", "forward speed (m/s)", None)],
         "time", "speed", out / f"{name}_spin.png",
         f"heavy braking, friction {friction}: spin and speed (cf. Figs. 4.28-4.29)",
     ))  # fmt: skip
-    case.figures.append(_plot(
-        [(results, "wheelset_lateral_displacement", "wheelset", None)],
-        "time", "lateral displacement (mm)", out / f"{name}_lateral.png",
-        f"heavy braking, friction {friction}: lateral motion", 1e3,
+    locks = {label: wheel_lock_summary(run, 2.0) for label, run in runs.items()}
+    case.figures.append(_plot_lateral_yaw(
+        [(run, label, None if locks[label] is None else locks[label].lock_time)
+         for label, run in runs.items()],
+        out / f"{name}_lateral.png",
+        f"heavy braking, friction {friction}: lateral motion before and after the lock "
+        "(cf. Figs. 4.27-4.29)",
     ))  # fmt: skip
     return case
 
@@ -449,6 +558,126 @@ def case_heavy_braking_01(out: Path, settings: Settings) -> CaseResult:
     return _heavy_braking("heavy_braking_mu01", 0.1, out, settings)
 
 
+#: Disturbance of the variable-speed runs: a 2 mm lateral bump over 2 m at x = 20 m (as
+#: the bisection's), small enough that the hunting stays off the flange above the onset.
+VARIABLE_SPEED_BUMP = (0.002, 20.0, 2.0)
+VARIABLE_SPEED_TORQUE = 5000.0  # N m, the thesis's traction/braking torque (Fig. 4.21)
+VARIABLE_SPEED_AT = 2.5  # s, when the torque is applied (thesis)
+
+
+def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, settings):
+    """A torque step at 2.5 s after a lateral bump; where the hunting envelope turns."""
+    from raildyn.scenarios import LateralBump, TorqueSequence, linear
+    from raildyn.scenarios.definitions import flange_contact_event
+    from raildyn.scenarios.summaries import envelope_growth_against_speed
+    from raildyn.simulation import events_of, simulate
+
+    case = CaseResult(name, title)
+    amplitude, at, length = VARIABLE_SPEED_BUMP
+    bump = LateralBump(amplitude, at=at, length=length)
+    scenario = TorqueSequence(
+        initial_speed, [(VARIABLE_SPEED_AT, 0.0), (VARIABLE_SPEED_AT, torque)], disturbance=bump
+    )
+    model = _model()
+    flange = flange_contact_event(scenario.configure(model), bump)
+    results = simulate(
+        model, scenario, settings.variable_speed_t_end,
+        output_interval=settings.output_interval, events=[flange],
+    )  # fmt: skip
+    case.simulated_time = float(results.time[-1])
+    growth = envelope_growth_against_speed(results, (at + length) / initial_speed)
+    turns = [(v, kind) for v, kind in growth.turning_speeds if kind == turn_kind]
+    ending = [f"{n} at {t:.3f} s" for n, t in events_of(results)] or ["the end time"]
+    speed_end = float(results.series("forward_speed")[-1])
+    vc, _ = linear.critical_speed(wheelset_in_bogie_constant(), (18.0, 30.0), grid=7)
+    all_turns = ", ".join(f"{v:.2f} m/s ({k})" for v, k in growth.turning_speeds) or "none"
+    case.quantities[f"hunting_turn_{key}_ms"] = Quantity(
+        turns[0][0] if turns else None, "m/s",
+        f"{initial_speed:g} m/s, {torque:+g} N m from {VARIABLE_SPEED_AT:g} s after a "
+        f"{amplitude * 1e3:g} mm lateral bump: speed where the local slope of ln|peak| "
+        f"(6 half-cycle peaks per fit) turns {turn_kind.replace('->', ' to ')}; all sign "
+        f"changes: {all_turns}; linear critical speed at constant speed without torque "
+        f"{vc:.2f} m/s; run ended by {', '.join(ending)} at {speed_end:.2f} m/s",
+    )  # fmt: skip
+    if growth.peak_time.size >= 2:
+        half_periods = np.diff(growth.peak_time)
+        freq = 0.5 / half_periods
+        case.notes.append(
+            f"hunting frequency {freq[0]:.3f} Hz at {growth.peak_speed[0]:.2f} m/s, "
+            f"{freq[-1]:.3f} Hz at {growth.peak_speed[-1]:.2f} m/s (from the peak spacing); "
+            f"largest peak {1e3 * growth.peak_amplitude.max():.3f} mm"
+        )
+        case.quantities[f"hunting_frequency_start_{key}_hz"] = Quantity(
+            float(np.mean(freq[:4])), "Hz",
+            f"mean of the first 4 half-period spacings, near {growth.peak_speed[0]:.2f} m/s",
+        )  # fmt: skip
+        case.quantities[f"hunting_frequency_end_{key}_hz"] = Quantity(
+            float(np.mean(freq[-4:])), "Hz",
+            f"mean of the last 4 half-period spacings, near {growth.peak_speed[-1]:.2f} m/s",
+        )  # fmt: skip
+    case.notes.append(
+        "local growth rate against speed: " + ", ".join(
+            f"{v:.2f} m/s: {r:+.3f} 1/s" for v, r in zip(growth.speed[::3], growth.growth_rate[::3],
+                                                          strict=True)
+        )
+    )  # fmt: skip
+    case.figures.append(_plot_envelope(results, growth, vc, out / f"{name}.png", title))
+    return case
+
+
+def wheelset_in_bogie_constant():
+    """The reference model at constant speed (the linear analysis's setting)."""
+    from raildyn.railway.vehicles import wheelset_in_bogie
+
+    return wheelset_in_bogie(constant_speed=15.0)
+
+
+def _plot_envelope(results, growth, critical_speed, out: Path, title: str) -> Path:
+    """Lateral displacement against speed, and the envelope's growth rate against speed
+    with the linear hunting eigenvalue's real part."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from raildyn.results.plots import save_figure
+
+    figure = Figure(figsize=(7.5, 5.0))
+    top, bottom = figure.add_subplot(2, 1, 1), figure.add_subplot(2, 1, 2)
+    top.plot(results.series("forward_speed"),
+             1e3 * results.series("wheelset_lateral_displacement"), lw=0.7)  # fmt: skip
+    top.plot(growth.peak_speed, 1e3 * growth.peak_amplitude, "r.", ms=3, label="|peaks|")
+    top.set_ylabel("wheelset lateral (mm)")
+    top.set_title(title + " (cf. Figs. 4.22-4.24)", fontsize=9)
+    bottom.plot(growth.speed, growth.growth_rate, "o-", ms=3, label="d ln A / dt, simulation")
+    bottom.axhline(0.0, color="k", lw=0.6)
+    if critical_speed is not None:
+        for axes in (top, bottom):
+            axes.axvline(critical_speed, color="g", lw=0.8, ls="--",
+                         label="linear critical speed")  # fmt: skip
+    bottom.set_xlabel("forward speed (m/s)")
+    bottom.set_ylabel("envelope growth rate (1/s)")
+    for axes in (top, bottom):
+        axes.grid(True, alpha=0.3)
+        axes.legend(fontsize=8)
+    figure.tight_layout()
+    return save_figure(figure, out)
+
+
+def case_hunting_turn_braking(out: Path, settings: Settings) -> CaseResult:
+    return _variable_speed(
+        "hunting_turn_braking", "Braking from 32 m/s at 2.5 s: where the hunting turns",
+        32.0, -VARIABLE_SPEED_TORQUE, "braking", "growing->decaying", out, settings,
+    )  # fmt: skip
+
+
+def case_hunting_turn_traction(out: Path, settings: Settings) -> CaseResult:
+    return _variable_speed(
+        "hunting_turn_traction", "Traction from 20 m/s at 2.5 s: where the hunting turns",
+        20.0, VARIABLE_SPEED_TORQUE, "traction", "decaying->growing", out, settings,
+    )  # fmt: skip
+
+
 CASES: dict[str, Callable[[Path, Settings], CaseResult]] = {
     "conicity": case_conicity,
     "linear": case_linear,
@@ -459,6 +688,8 @@ CASES: dict[str, Callable[[Path, Settings], CaseResult]] = {
     "traction_braking": case_traction_braking,
     "heavy_braking_mu03": case_heavy_braking_03,
     "heavy_braking_mu01": case_heavy_braking_01,
+    "hunting_turn_braking": case_hunting_turn_braking,
+    "hunting_turn_traction": case_hunting_turn_traction,
 }
 
 

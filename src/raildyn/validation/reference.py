@@ -52,6 +52,19 @@ PUBLISHED: dict[str, Published] = {
     "rigid_lock_time_mu03_s": Published("s", None, None, "cross-check: rigid wheel"),
     "rigid_lock_time_mu01_s": Published("s", None, None, "cross-check: rigid wheel"),
     "kinematic_spin_speed_25ms_rads": Published("rad/s", None, None, "V / r0"),
+    "hunting_turn_braking_ms": Published(
+        "m/s", 27.0, None, "braking from 32 m/s at 2.5 s: hunting grows until about 27 m/s"
+    ),
+    "hunting_turn_traction_ms": Published(
+        "m/s", 27.5, None, "traction from 20 m/s at 2.5 s: stable to about 27, unstable at 28"
+    ),
+    "speed_at_lock_mu03_ms": Published("m/s", None, None, "still over 20 m/s at the lock"),
+    "skid_lateral_frequency_mu03_small_kink_hz": Published(
+        "Hz", None, None, "lateral motion unstable with a very low frequency (no number)"
+    ),
+    "skid_lateral_frequency_mu01_small_kink_hz": Published(
+        "Hz", None, None, "friction 0.1: lateral displacement grows without oscillating"
+    ),
 }
 
 #: The names validation.json must contain (the issue's list).

@@ -109,7 +109,8 @@ def test_heavy_braking_preset():
     assert brake.friction == 0.1
     assert brake.torque(1.999) == 0.0
     assert brake.torque(2.0) == -25e3
-    assert brake.stop_at_lock
+    assert brake.limit(2.0) == 25e3
+    assert not brake.stop_at_lock  # a friction brake holds the locked wheel: the run goes on
 
 
 def test_reference_scenarios_are_the_thesis_runs():
@@ -168,9 +169,9 @@ def test_torque_sequence_sets_torque_and_friction(model):
     report = configured.dof_report()
     assert (report["dof"], report["augmented_size"]) == (9, 63)
     assert configured.parameters.friction == 0.1
-    assert configured.torque(3.0) == -25e3
+    assert configured.torque is None and configured.brake(3.0) == 25e3
     names = [event.name for event in HeavyBraking().events(configured)]
-    assert names == ["wheel lock", "wheelset stopped"]
+    assert names == ["wheel lock", "wheelset stopped", "speed floor", "flange contact"]
 
 
 def test_scenario_objects_accept_config_disturbances():

@@ -18,6 +18,44 @@ from raildyn.results.writers import write_atomically
 from raildyn.validation.cases import CaseResult, Settings, run_all
 from raildyn.validation.reference import PUBLISHED, REQUIRED
 
+SKID = (
+    "After the lock the brake holds the wheel at nearly zero spin and the wheelset skids: "
+    "the creepage is about -1, every creep force saturates at mu N and points against the "
+    "slip velocity of the contact, which is the forward velocity plus the lateral velocity. "
+    "So the lateral creep force is -mu N y_dot / V (a weak damping, mu W / V = 2.4 kN s/m "
+    "at mu = 0.3 and 14 m/s, against the ~7 MN lateral creep coefficient of the rolling "
+    "wheelset) and depends on neither the lateral displacement nor the yaw: the lateral "
+    "creep stiffness that guides a rolling wheelset (via the yaw, f22 psi) falls to zero. "
+    "What is left is a sway of the wheelset and frame together (11 200 kg) on the "
+    "gravitational stiffness of the contact geometry, damped by that friction: the model "
+    "gives 0.21 Hz for both frictions (effective stiffness M (2 pi f)^2 = 19 kN/m; the "
+    "contact-angle term Q d(tan d_L - tan d_R)/dy of the stand-in is 10 kN/m, the rest is "
+    "not identified) and a decay rate close to -mu W / (2 M V) (-0.105 1/s at mu = 0.3, "
+    "-0.025 1/s at mu = 0.1, measured -0.097 and -0.031). The yaw has no restoring creep "
+    "moment either (equal longitudinal forces mu N on both wheels) and drifts "
+    "(skid_yaw_trend_*). With the reference 5 mm kink at mu = 0.1 the lateral motion in "
+    "progress at the lock runs straight on to the flange clearance in 0.38 s without "
+    "turning (the thesis: 'grows without oscillating'); at mu = 0.3 the thesis calls the "
+    "very-low-frequency motion unstable, here it is a slowly decaying sway with a drifting "
+    "heading."
+)
+"""What happens after the wheel lock (the heavy-braking cases)."""
+
+HUNTING_TURN = (
+    "For a slowly varying speed d ln A/dt = sigma(V(t)) (sigma: real part of the hunting "
+    "eigenvalue), so the envelope turns where sigma vanishes; the stand-in's linear "
+    "critical speed is 22.61 m/s (critical_speed_linear_ms), so both turns lie near it, not "
+    "near the thesis's 27 m/s (its LW2 profile). Measured: braking turns at 25.15 m/s, "
+    "traction at 20.38 m/s: about 2.4 m/s on either side of 22.61, i.e. the envelope's "
+    "growth rate is that of the linear model plus about 0.057 s/m times the acceleration "
+    "(at -0.5 m/s^2, 2500 N m, the braking turn is at 23.74 m/s, half the shift; the ramp "
+    "case at -0.25 m/s^2 is 0.4 m/s above). Tested and ruled out: the torque's reaction on "
+    "the frame (reacting it on ground gives 25.15 m/s again). The cause is not established; "
+    "the turning speed of a run with a torque is not the constant-speed critical speed. The "
+    "frequency falls with speed as the thesis says (V over a wavelength of about 13.9 m)."
+)
+"""Why the variable-speed turns lie where they do."""
+
 #: Why computed and published numbers differ (physics, not tuning).
 EXPLANATIONS = {
     "conicity": (
@@ -93,6 +131,20 @@ EXPLANATIONS = {
         "from a plot."
     ),
     "lock_time_mu01_s": "Rigid-wheel estimate 0.32 s; the thesis says 'under 0.5 s'.",
+    "skid_lateral_frequency_mu03_small_kink_hz": SKID,
+    "skid_lateral_frequency_mu01_small_kink_hz": SKID,
+    "skid_deceleration_mu03_ms2": (
+        "Locked wheel: the whole weight slides, so the deceleration is mu g; the 0.1 % above "
+        "it is the suspension's transient and the dynamic normal forces."
+    ),
+    "held_spin_mu03_rads": (
+        "The friction brake is regularised Coulomb friction, -T_max tanh(omega / omega_0), "
+        "omega_0 = 0.2 rad/s: holding the creep torque mu M g r0 needs omega = omega_0 "
+        "atanh(mu M g r0 / T_max). An exact stick would need a switching (or stiff) model; "
+        "0.13 rad/s is 0.05 m/s at the tread, a creepage of -0.998 instead of -1."
+    ),
+    "hunting_turn_braking_ms": HUNTING_TURN,
+    "hunting_turn_traction_ms": HUNTING_TURN,
 }
 
 

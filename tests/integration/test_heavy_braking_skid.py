@@ -68,3 +68,29 @@ def test_skid_to_the_flange_without_oscillating(model):
     response = lateral_response(results, lock.lock_time)
     assert not response.oscillating and response.end_event == "flange contact"
     assert response.growth_rate > 0.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"points": [(0.0, -1.0)]}, r"points\[0\]\.limit"),
+        ({"points": [(0.0, 1.0)], "speed_floor": 30.0}, "speed_floor"),
+        ({"points": [(0.0, 1.0)], "flange_clearance": 0.0}, "flange_clearance"),
+        ({"points": [(0.0, 1.0)], "regularisation_speed": -0.1}, "regularisation_speed"),
+        ({"points": [(0.0, 1.0)], "friction": 0.0}, "friction"),
+    ],
+)
+def test_bad_friction_braking_input_names_the_field(kwargs, field):
+    with pytest.raises(rd.errors.ParameterError, match=field):
+        rd.scenarios.FrictionBraking(25.0, **kwargs)
+
+
+def test_friction_braking_configures_the_brake_and_keeps_the_static_pose(model):
+    scenario = rd.scenarios.FrictionBraking(25.0, [(1.0, 0.0), (2.0, 10e3)], friction=0.2)
+    configured = scenario.configure(model)
+    assert configured.torque is None
+    assert configured.brake(1.5) == pytest.approx(5e3)
+    assert scenario.torque(1.5) == pytest.approx(-5e3)  # the commanded torque, signed
+    assert configured.parameters.friction == 0.2
+    np.testing.assert_array_equal(configured.static_pose[0], model.static_state()[0])
+    assert configured.system.evaluator.brake is not None  # the compiled path has it

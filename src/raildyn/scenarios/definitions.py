@@ -190,7 +190,8 @@ def _with_running_conditions(model, disturbance, **changes):
     """``model.rebuild(...)`` with the disturbance and ``changes``, keeping the static pose.
 
     The static equilibrium is that of the wheelset at rest at ``x = 0``: it does not
-    depend on the friction coefficient (no creep force at rest) nor on a
+    depend on the friction coefficient (no creep force at rest), on the brake (no
+    rotation to oppose at rest) nor on a
     disturbance that starts ahead of the wheels, so the cached pose is carried
     over in those cases instead of being solved again.
     """
@@ -205,6 +206,8 @@ def _with_running_conditions(model, disturbance, **changes):
             "constant_speed",
             "torque",
             "friction",
+            "brake",  # at rest the brake has no relative rotation to oppose: no torque
+            "brake_regularisation_speed",
         }
     ):
         if model.static_pose is None:

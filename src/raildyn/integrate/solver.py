@@ -5,7 +5,9 @@ Formulation
     every right-hand-side evaluation, and the ODE ``y' = f(t, y)`` in
     ``y = [q, s, q_dot, s_dot]`` is integrated by an error-controlled method
     (scipy's DOP853 / RK45 explicit Runge-Kutta pairs, or the implicit Radau IIA
-    / BDF for stiff runs), stepped one accepted step at a time.
+    / BDF for stiff runs), stepped one accepted step at a time. ``method="auto"``
+    switches between DOP853 and BDF on a stiffness test
+    (:mod:`raildyn.integrate.switching`): runs that come to rest are stiff at the end.
 
 Stabilisation (default ``"projection"``)
     After each accepted step whose constraint violation exceeds
@@ -241,7 +243,8 @@ def simulate(
         (``ConstraintError``, ``ContactError``, non-finite values) is retried with;
         below it the run fails.
     auto_start
-        With ``method="auto"``: the method to start with, ``"DOP853"`` or ``"BDF"``
+        With ``method="auto"``: the method to start with, ``"DOP853"``, ``"Radau"``
+        or ``"BDF"``
         (a run in pieces continues with the method the previous piece ended with,
         ``SimulationResult.final_method``).
 
@@ -251,8 +254,8 @@ def simulate(
         With ``time``, ``cause`` and the partial ``results``.
     """
     _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step)
-    if auto_start not in ("DOP853", "BDF"):
-        raise ParameterError("auto_start", auto_start, "must be 'DOP853' or 'BDF'")
+    if auto_start not in ("DOP853", "Radau", "BDF"):
+        raise ParameterError("auto_start", auto_start, "must be 'DOP853', 'Radau' or 'BDF'")
     system._ready()
     if stabilization == "baumgarte" and system.baumgarte is None:
         raise ParameterError(

@@ -1,11 +1,12 @@
-"""Automatic choice between the explicit DOP853 and the stiff BDF (``method="auto"``).
+"""Automatic choice between the explicit DOP853 and a stiff method (``method="auto"``).
 
 Why
     The creep forces make the reference model stiff in proportion to 1/V (the
     spin mode relaxes at ``(f11,R + f11,L) r0^2 / (V I_yy)``, docs/performance.md):
     at running speeds DOP853's step is set by accuracy (h |lambda| ~ 3 at 15 m/s),
     near standstill by stability (75 078 steps to brake from 0.25 m/s to rest,
-    BDF 563; ``benchmarks/bench_integrators.py``). At 15 m/s BDF is 4 times slower.
+    Radau 527, BDF 563; ``benchmarks/bench_integrators.py``). At 15 m/s Radau and
+    BDF are 5-7 times slower than DOP853.
 
 Explicit to stiff
     Hairer's stiffness test of DOP853 (Hairer & Wanner, *Solving ODEs II*,
@@ -14,34 +15,40 @@ Explicit to stiff
     ``Y_12`` the state of the 12th stage (``c = 1``). Above 6.1, about the real
     stability boundary of DOP853, the step is limited by stability; after
     :data:`STIFF_STEPS` such steps (reset by :data:`NONSTIFF_RESET` steps below in a
-    row) the integration goes on with BDF.
+    row) the integration goes on with :data:`STIFF_METHOD` (Radau IIA).
 
 Stiff to explicit
-    With BDF the spectral radius ``rho`` of its Jacobian (power iteration, each
-    time BDF renews the Jacobian) bounds the explicit step: when ``h rho`` falls
+    With the stiff method the spectral radius ``rho`` of its Jacobian (power
+    iteration, each time the Jacobian is renewed) bounds the explicit step: when ``h rho`` falls
     below :data:`EXPLICIT_LIMIT` (half DOP853's boundary, so that DOP853 could take
     the same step at its accuracy limit) for :data:`EXPLICIT_STEPS` steps in a row,
-    once BDF has settled (:data:`BDF_SETTLING_STEPS`), DOP853 takes over again.
+    once the stiff method has settled (:data:`SETTLING_STEPS`), DOP853 takes over again.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import BDF, DOP853
+from scipy.integrate import DOP853, Radau
+
+#: The stiff method ``"auto"`` switches to: Radau IIA (order 5). On the braking run it
+#: is as accurate as DOP853 at the same tolerances (BDF, mostly at low order, has a
+#: 60 times larger speed error at rtol 1e-6 and needs rtol 1e-8 to match).
+STIFF_METHOD = Radau
 
 #: Real stability boundary of DOP853 used by Hairer's test (dop853.f).
 DOP853_BOUNDARY = 6.1
-#: Stability-limited DOP853 steps before switching to BDF (dop853.f: 15).
+#: Stability-limited DOP853 steps before switching to the stiff method (dop853.f: 15).
 STIFF_STEPS = 15
 #: Non-stiff DOP853 steps in a row that reset the count (dop853.f: 6).
 NONSTIFF_RESET = 6
-#: ``h rho`` below which BDF hands back to DOP853.
+#: ``h rho`` below which the stiff method hands back to DOP853.
 EXPLICIT_LIMIT = 0.5 * DOP853_BOUNDARY
-#: BDF steps in a row below :data:`EXPLICIT_LIMIT` before the switch back.
+#: Stiff-method steps in a row below :data:`EXPLICIT_LIMIT` before the switch back.
 EXPLICIT_STEPS = 15
-#: BDF steps after a switch before the switch back is considered: BDF starts at
-#: order 1 with DOP853's last step, far below its own step, so ``h rho`` is small then.
-BDF_SETTLING_STEPS = 20
+#: Stiff-method steps after a switch before the switch back is considered: it starts
+#: with DOP853's last step (BDF also at order 1), far below its own, so ``h rho`` is
+#: small then.
+SETTLING_STEPS = 20
 
 
 def dop853_stiffness(solver: DOP853) -> float:
@@ -89,10 +96,10 @@ class StiffnessSwitch:
         self.stiff_count = 0
         self.nonstiff_count = 0
         self.explicit_count = 0
-        self.bdf_steps = 0
+        self.stiff_steps = 0
         self._jacobian_id = None
         self._radius = np.inf
-        self.last_estimate = 0.0  # h |lambda| (DOP853) or h rho (BDF) of the last step
+        self.last_estimate = 0.0  # h |lambda| (DOP853) or h rho (stiff) of the last step
 
     def after_step(self, solver) -> type | None:
         """The solver class to continue with, or ``None`` to keep the current one."""
@@ -103,18 +110,18 @@ class StiffnessSwitch:
                 self.nonstiff_count = 0
                 if self.stiff_count >= STIFF_STEPS:
                     self._reset()
-                    return BDF
+                    return STIFF_METHOD
             else:
                 self.nonstiff_count += 1
                 if self.nonstiff_count >= NONSTIFF_RESET:
                     self.stiff_count = 0
             return None
-        self.bdf_steps += 1
+        self.stiff_steps += 1
         if solver.J is not None and id(solver.J) != self._jacobian_id:
             self._jacobian_id = id(solver.J)
             self._radius = spectral_radius(np.asarray(solver.J))
         self.last_estimate = (solver.t - solver.t_old) * self._radius
-        if self.bdf_steps > BDF_SETTLING_STEPS and abs(self.last_estimate) < EXPLICIT_LIMIT:
+        if self.stiff_steps > SETTLING_STEPS and abs(self.last_estimate) < EXPLICIT_LIMIT:
             self.explicit_count += 1
             if self.explicit_count >= EXPLICIT_STEPS:
                 self._reset()
@@ -124,6 +131,6 @@ class StiffnessSwitch:
         return None
 
     def _reset(self):
-        self.stiff_count = self.nonstiff_count = self.explicit_count = self.bdf_steps = 0
+        self.stiff_count = self.nonstiff_count = self.explicit_count = self.stiff_steps = 0
         self._jacobian_id = None
         self._radius = np.inf

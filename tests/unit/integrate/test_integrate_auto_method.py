@@ -12,7 +12,12 @@ from scipy.integrate import DOP853
 from raildyn.errors import ParameterError
 from raildyn.integrate.initial import static_equilibrium
 from raildyn.integrate.solver import simulate
-from raildyn.integrate.switching import STIFF_STEPS, dop853_stiffness, spectral_radius
+from raildyn.integrate.switching import (
+    STIFF_METHOD,
+    STIFF_STEPS,
+    dop853_stiffness,
+    spectral_radius,
+)
 from raildyn.multibody.bodies import RigidBody
 from raildyn.multibody.constraints import RotationLock
 from raildyn.multibody.forces import Gravity, LinearSpringDamper
@@ -65,9 +70,10 @@ def _mass_on_dampers(stiffness, damping):
     return system, y0, eq["q"][2]
 
 
-def test_auto_switches_to_bdf_on_an_overdamped_mass_and_keeps_the_exact_solution():
+def test_auto_switches_to_the_stiff_method_on_an_overdamped_mass_and_keeps_the_exact_solution():
     """m z'' + c z' + k z = 0, z(0) = 0, z'(0) = v0: roots r = (-c +- sqrt(c^2 - 4 m k)) / 2m,
-    here -1.0001 and -9999 1/s. DOP853 is held at h ~ 6.1 / 9999; auto goes over to BDF."""
+    here -1.0001 and -9999 1/s. DOP853 is held at h ~ 6.1 / 9999; auto goes over to the
+    stiff method (Radau)."""
     stiffness, damping = 1.2e7, 1.2e7
     system, y0, z_static = _mass_on_dampers(stiffness, damping)
     discriminant = np.sqrt(damping**2 - 4 * MASS * stiffness)
@@ -76,8 +82,9 @@ def test_auto_switches_to_bdf_on_an_overdamped_mass_and_keeps_the_exact_solution
     tolerances = {"rtol": 1e-8, "atol": 1e-13, "output_interval": 0.05}
     explicit = simulate(system, y0, 1.0, method="DOP853", **tolerances)
     auto = simulate(system, y0, 1.0, method="auto", **tolerances)
-    assert auto.method_switches and auto.method_switches[0][1] == "BDF"
-    assert auto.final_method == "BDF"
+    stiff = STIFF_METHOD.__name__
+    assert auto.method_switches and auto.method_switches[0][1] == stiff
+    assert auto.final_method == stiff
     assert auto.method_switches[0][0] < (STIFF_STEPS + 10) * 6.1 / abs(fast)
     assert auto.steps < explicit.steps / 5
     exact = 0.01 / (slow - fast) * (np.exp(slow * auto.t) - np.exp(fast * auto.t))
@@ -101,6 +108,6 @@ def test_auto_stays_explicit_when_not_stiff_and_hands_back_from_bdf():
 def test_bad_auto_start_is_a_parameter_error():
     system, y0, _ = _mass_on_dampers(1e5, 0.0)
     with pytest.raises(ParameterError, match="auto_start"):
-        simulate(system, y0, 1.0, method="auto", auto_start="Radau")
+        simulate(system, y0, 1.0, method="auto", auto_start="RK45")
     with pytest.raises(ParameterError, match="method"):
         simulate(system, y0, 1.0, method="stiff")

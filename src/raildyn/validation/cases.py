@@ -589,7 +589,14 @@ def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, set
     turns = [(v, kind) for v, kind in growth.turning_speeds if kind == turn_kind]
     ending = [f"{n} at {t:.3f} s" for n, t in events_of(results)] or ["the end time"]
     speed_end = float(results.series("forward_speed")[-1])
-    vc, _ = linear.critical_speed(wheelset_in_bogie_constant(), (18.0, 30.0), grid=7)
+    constant = wheelset_in_bogie_constant()
+    vc, _ = linear.critical_speed(constant, (18.0, 30.0), grid=7)
+    lo, hi = (
+        float(np.min(growth.speed, initial=initial_speed)),
+        float(np.max(growth.speed, initial=initial_speed)),
+    )
+    linear_speeds = np.linspace(lo, hi, 7)
+    linear_rates = np.array([linear.hunting_real_part(constant, v) for v in linear_speeds])
     all_turns = ", ".join(f"{v:.2f} m/s ({k})" for v, k in growth.turning_speeds) or "none"
     case.quantities[f"hunting_turn_{key}_ms"] = Quantity(
         turns[0][0] if turns else None, "m/s",
@@ -621,7 +628,14 @@ def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, set
                                                           strict=True)
         )
     )  # fmt: skip
-    case.figures.append(_plot_envelope(results, growth, vc, out / f"{name}.png", title))
+    offset = np.interp(growth.speed, linear_speeds, linear_rates) - growth.growth_rate
+    case.notes.append(
+        f"linear growth rate at constant speed minus the envelope's: mean {np.mean(offset):+.4f}"
+        f" 1/s (acceleration {torque / R0 / (TOTAL_MASS + SPIN_INERTIA / R0**2):+.3f} m/s^2)"
+    )
+    case.figures.append(_plot_envelope(
+        results, growth, vc, out / f"{name}.png", title, (linear_speeds, linear_rates)
+    ))  # fmt: skip
     return case
 
 
@@ -632,7 +646,7 @@ def wheelset_in_bogie_constant():
     return wheelset_in_bogie(constant_speed=15.0)
 
 
-def _plot_envelope(results, growth, critical_speed, out: Path, title: str) -> Path:
+def _plot_envelope(results, growth, critical_speed, out: Path, title: str, linear_rates) -> Path:
     """Lateral displacement against speed, and the envelope's growth rate against speed
     with the linear hunting eigenvalue's real part."""
     import matplotlib
@@ -648,8 +662,9 @@ def _plot_envelope(results, growth, critical_speed, out: Path, title: str) -> Pa
              1e3 * results.series("wheelset_lateral_displacement"), lw=0.7)  # fmt: skip
     top.plot(growth.peak_speed, 1e3 * growth.peak_amplitude, "r.", ms=3, label="|peaks|")
     top.set_ylabel("wheelset lateral (mm)")
-    top.set_title(title + " (cf. Figs. 4.22-4.24)", fontsize=9)
+    top.set_title(title + " (cf. Figs. 4.24-4.26)", fontsize=9)
     bottom.plot(growth.speed, growth.growth_rate, "o-", ms=3, label="d ln A / dt, simulation")
+    bottom.plot(*linear_rates, "g^-", ms=4, lw=0.8, label="linear, constant speed, no torque")
     bottom.axhline(0.0, color="k", lw=0.6)
     if critical_speed is not None:
         for axes in (top, bottom):

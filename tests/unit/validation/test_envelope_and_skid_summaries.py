@@ -36,7 +36,8 @@ def test_oscillating_response_frequency_and_growth():
     t = np.arange(0.0, 12.0, 0.005)
     y = 1e-3 * np.exp(0.15 * t) * np.sin(2 * np.pi * 0.2 * t + 0.3)
     yaw = 1e-4 * t
-    found = lateral_response(FakeResults(t, y, yaw=yaw, events=f"wheel lock@1; speed floor@{float(t[-1])!r}"), 0.0)
+    events = f"wheel lock@1; speed floor@{float(t[-1])!r}"
+    found = lateral_response(FakeResults(t, y, yaw=yaw, events=events), 0.0)
     assert found.oscillating
     assert found.frequency == pytest.approx(0.2, rel=2e-3)
     # peaks of exp(s t) sin(w t) sit where tan(w t) = w / s: equally spaced, so exact slope

@@ -42,12 +42,16 @@ INTERRUPTED = "interrupted"
 """Failure cause of a run stopped by Ctrl-C."""
 
 
-def _check_run(t_end, output_interval) -> tuple[float, float]:
+def _as_seconds(name: str, value) -> float:
     try:
-        t_end = float(t_end)
-        output_interval = float(output_interval)
+        return float(value)
     except (TypeError, ValueError):
-        raise ParameterError("t_end/output_interval", (t_end, output_interval), "numbers") from None
+        raise ParameterError(name, value, "must be a number of seconds") from None
+
+
+def _check_run(t_end, output_interval) -> tuple[float, float]:
+    t_end = _as_seconds("t_end", t_end)
+    output_interval = _as_seconds("output_interval", output_interval)
     if not (np.isfinite(t_end) and t_end > 0.0):
         raise ParameterError("t_end", t_end, "must be a finite time > 0 s")
     if not (np.isfinite(output_interval) and 0.0 < output_interval <= t_end):

@@ -107,7 +107,11 @@ class LateralKink:
     def __post_init__(self) -> None:
         if _finite("disturbance.amplitude", self.amplitude) == 0.0:
             raise ParameterError("disturbance.amplitude", self.amplitude, "must not be 0")
-        _finite("disturbance.at", self.at)
+        if _finite("disturbance.at", self.at) < 0.0:
+            # The initial state is the static equilibrium on the undisturbed track at x = 0.
+            raise ParameterError(
+                "disturbance.at", self.at, "must be >= 0 m (ahead of the wheelset's start)"
+            )
         require_positive("disturbance.length", self.length)
 
     def irregularity(self) -> irr.Irregularity:
@@ -151,7 +155,11 @@ class LateralBump:
     def __post_init__(self) -> None:
         if _finite("disturbance.amplitude", self.amplitude) == 0.0:
             raise ParameterError("disturbance.amplitude", self.amplitude, "must not be 0")
-        _finite("disturbance.at", self.at)
+        if _finite("disturbance.at", self.at) < 0.0:
+            # The initial state is the static equilibrium on the undisturbed track at x = 0.
+            raise ParameterError(
+                "disturbance.at", self.at, "must be >= 0 m (ahead of the wheelset's start)"
+            )
         require_positive("disturbance.length", self.length)
 
     def irregularity(self) -> irr.Irregularity:

@@ -180,3 +180,12 @@ def test_scenario_objects_accept_config_disturbances():
     section = BumpDisturbance(type="bump", amplitude=0.002, length=3.0, position=10.0)
     assert ConstantSpeed(20.0, section).disturbance == LateralBump(0.002, at=10.0, length=3.0)
     assert TorqueSequence(20.0, [(0, 0)], NoDisturbance(type="none")).disturbance is None
+
+
+@pytest.mark.parametrize("shape", ["LateralKink", "LateralBump"])
+def test_a_disturbance_behind_the_start_is_rejected(shape):
+    from raildyn import scenarios
+    from raildyn.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=r"disturbance\.at"):
+        getattr(scenarios, shape)(0.005, at=-1.0, length=2.0)

@@ -78,10 +78,11 @@ class CaseResult:
 
     @property
     def real_time_factor(self) -> float | None:
-        """Wall time per simulated second (-), ``None`` for cases without a simulation."""
-        if self.simulated_time <= 0.0:
+        """Simulated seconds per wall-clock second (-; > 1 is faster than real time),
+        as in docs/performance.md; ``None`` for cases without a simulation."""
+        if self.simulated_time <= 0.0 or self.wall_time <= 0.0:
             return None
-        return self.wall_time / self.simulated_time
+        return self.simulated_time / self.wall_time
 
 
 # ------------------------------------------------------------------ helpers

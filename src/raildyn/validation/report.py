@@ -222,7 +222,7 @@ def report_markdown(cases, quantities, settings: Settings, total_wall: float, ou
         "",
         "## Cases, timing and real-time factor",
         "",
-        "| case | wall time (s) | simulated (s) | real-time factor | status |",
+        "| case | wall time (s) | simulated (s) | real-time factor (simulated / wall) | status |",
         "| --- | --- | --- | --- | --- |",
     ]
     for c in cases:

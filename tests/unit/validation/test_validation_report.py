@@ -50,7 +50,7 @@ def test_timing_and_real_time_factor_are_recorded(tmp_path, fake_cases):
     data = report.write_report(tmp_path, cases.QUICK)
     rows = {c["name"]: c for c in data["_cases"]["cases"]}
     assert rows["fake"]["simulated_time_s"] == 2.0
-    assert rows["fake"]["real_time_factor"] == pytest.approx(rows["fake"]["wall_time_s"] / 2.0)
+    assert rows["fake"]["real_time_factor"] == pytest.approx(2.0 / rows["fake"]["wall_time_s"])
     assert rows["failing"]["error"].startswith("ValueError")
     text = (tmp_path / "report.md").read_text()
     assert "| fake |" in text and "FAILED" in text

@@ -85,8 +85,31 @@ def _speed(name: str, value) -> float:
 
 
 # ------------------------------------------------------------------ disturbances
+class _AlignmentDisturbance:
+    """What a kink and a bump share: checks, and the same shape on both rails.
+
+    Subclasses are frozen dataclasses with ``amplitude``, ``at`` and ``length`` (m)
+    and an ``irregularity()`` of one rail.
+    """
+
+    def __post_init__(self) -> None:
+        if _finite("disturbance.amplitude", self.amplitude) == 0.0:
+            raise ParameterError("disturbance.amplitude", self.amplitude, "must not be 0")
+        if _finite("disturbance.at", self.at) < 0.0:
+            # The initial state is the static equilibrium on the undisturbed track at x = 0.
+            raise ParameterError(
+                "disturbance.at", self.at, "must be >= 0 m (ahead of the wheelset's start)"
+            )
+        require_positive("disturbance.length", self.length)
+
+    def irregularities(self) -> dict:
+        """``{Side: Irregularity}`` for the model: both rails move together."""
+        shape = self.irregularity()
+        return {side: shape for side in SIDES}
+
+
 @dataclass(frozen=True)
-class LateralKink:
+class LateralKink(_AlignmentDisturbance):
     """A lateral kink of the track alignment: both rails shift by ``amplitude``.
 
     Parameters
@@ -104,24 +127,9 @@ class LateralKink:
     at: float
     length: float = DEFAULT_KINK_LENGTH
 
-    def __post_init__(self) -> None:
-        if _finite("disturbance.amplitude", self.amplitude) == 0.0:
-            raise ParameterError("disturbance.amplitude", self.amplitude, "must not be 0")
-        if _finite("disturbance.at", self.at) < 0.0:
-            # The initial state is the static equilibrium on the undisturbed track at x = 0.
-            raise ParameterError(
-                "disturbance.at", self.at, "must be >= 0 m (ahead of the wheelset's start)"
-            )
-        require_positive("disturbance.length", self.length)
-
     def irregularity(self) -> irr.Irregularity:
         """The rail irregularity ``d(x)`` (m), the same on both rails."""
         return irr.LateralRamp(self.amplitude, self.at, self.length)
-
-    def irregularities(self) -> dict:
-        """``{Side: Irregularity}`` for the model: both rails move together."""
-        shape = self.irregularity()
-        return {side: shape for side in SIDES}
 
     @property
     def equilibrium(self) -> float:
@@ -135,7 +143,7 @@ class LateralKink:
 
 
 @dataclass(frozen=True)
-class LateralBump:
+class LateralBump(_AlignmentDisturbance):
     """A lateral bump of the track alignment: ``d(x) = a/4 (1 - cos(2 pi xi))^2``.
 
     Parameters
@@ -152,22 +160,8 @@ class LateralBump:
     at: float
     length: float
 
-    def __post_init__(self) -> None:
-        if _finite("disturbance.amplitude", self.amplitude) == 0.0:
-            raise ParameterError("disturbance.amplitude", self.amplitude, "must not be 0")
-        if _finite("disturbance.at", self.at) < 0.0:
-            # The initial state is the static equilibrium on the undisturbed track at x = 0.
-            raise ParameterError(
-                "disturbance.at", self.at, "must be >= 0 m (ahead of the wheelset's start)"
-            )
-        require_positive("disturbance.length", self.length)
-
     def irregularity(self) -> irr.Irregularity:
         return irr.LateralBump(self.amplitude, self.at, self.length)
-
-    def irregularities(self) -> dict:
-        shape = self.irregularity()
-        return {side: shape for side in SIDES}
 
     @property
     def equilibrium(self) -> float:

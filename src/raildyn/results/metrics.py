@@ -577,3 +577,32 @@ def slip_distance(
     travelled = float(np.interp(t1, t, s) - np.interp(t0, t, s))
     rolled = rolling_radius * float(np.interp(t1, t, theta) - np.interp(t0, t, theta))
     return travelled - rolled
+
+
+def stability_boundaries(
+    real_part, speed_range: tuple[float, float], grid: int, tolerance: float
+) -> list[tuple[float, str]]:
+    """Speeds (m/s) where a growth rate ``real_part(V)`` (1/s) changes sign.
+
+    Scans ``grid`` evenly spaced speeds of ``speed_range`` and refines each sign
+    change by Brent's method (a safeguarded bisection) to ``tolerance`` (m/s).
+    Returns ``(speed, "onset")`` where the motion becomes unstable with rising
+    speed and ``(speed, "recovery")`` where it becomes stable again. Sign changes
+    between two grid speeds that cancel are not seen: choose the grid accordingly.
+    """
+    from scipy.optimize import brentq
+
+    from raildyn.errors import require_positive
+
+    lo, hi = (float(s) for s in speed_range)
+    require_positive("speed_range[0]", lo)
+    if hi <= lo:
+        raise ParameterError("speed_range", speed_range, "must be (low, high) with high > low")
+    speeds = np.linspace(lo, hi, int(grid))
+    growth = [real_part(v) for v in speeds]
+    found = []
+    for k in range(1, len(speeds)):
+        if (growth[k - 1] < 0.0) != (growth[k] < 0.0):
+            v = brentq(real_part, speeds[k - 1], speeds[k], xtol=tolerance)
+            found.append((float(v), "onset" if growth[k] >= 0.0 else "recovery"))
+    return found

@@ -38,7 +38,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from raildyn.errors import ConstraintError, ParameterError, require_positive
 from raildyn.multibody.rotations import (
@@ -469,19 +468,11 @@ def critical_speed(
     onset in it) and every boundary ``(speed, "onset" | "recovery")``, as
     :func:`raildyn.tfr.linear.critical_speed` with ``persistent=True``.
     """
-    lo, hi = (float(s) for s in speed_range)
-    require_positive("speed_range[0]", lo)
-    if hi <= lo:
-        raise ParameterError("speed_range", speed_range, "must be (low, high) with high > low")
-    speeds = np.linspace(lo, hi, int(grid))
-    growth = [hunting_real_part(model, v) for v in speeds]
-    boundaries = []
-    for k in range(1, len(speeds)):
-        if (growth[k - 1] < 0.0) != (growth[k] < 0.0):
-            v = brentq(
-                lambda v: hunting_real_part(model, v), speeds[k - 1], speeds[k], xtol=tolerance
-            )
-            boundaries.append((float(v), "onset" if growth[k] >= 0.0 else "recovery"))
+    from raildyn.results.metrics import stability_boundaries
+
+    boundaries = stability_boundaries(
+        lambda v: hunting_real_part(model, v), speed_range, grid, tolerance
+    )
     if not boundaries or boundaries[-1][1] != "onset":
         return None, boundaries
     return boundaries[-1][0], boundaries

@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from raildyn.errors import ParameterError, require_positive
 from raildyn.tfr.model import COORDINATES, N_DOF, TFRModel
@@ -163,20 +162,9 @@ def stability_boundaries(
     ``(speed, "onset")`` where the model becomes unstable with rising speed and
     ``(speed, "recovery")`` where it becomes stable again.
     """
-    lo, hi = (float(s) for s in speed_range)
-    require_positive("speed_range[0]", lo)
-    if hi <= lo:
-        raise ParameterError("speed_range", speed_range, "must be (low, high) with high > low")
-    speeds = np.linspace(lo, hi, int(grid))
-    growth = [largest_real_part(model, v) for v in speeds]
-    found = []
-    for k in range(1, len(speeds)):
-        if (growth[k - 1] < 0.0) != (growth[k] < 0.0):
-            v = brentq(
-                lambda v: largest_real_part(model, v), speeds[k - 1], speeds[k], xtol=tolerance
-            )
-            found.append((float(v), "onset" if growth[k] >= 0.0 else "recovery"))
-    return found
+    from raildyn.results.metrics import stability_boundaries as boundaries_of
+
+    return boundaries_of(lambda v: largest_real_part(model, v), speed_range, grid, tolerance)
 
 
 def critical_speed(

@@ -59,30 +59,40 @@ def dot(a: np.ndarray, b: np.ndarray) -> float:
     return acc
 
 
+@numba.njit(cache=True, inline="always")
+def rotate_components(e0, e1, e2, e3, u0, u1, u2):
+    """``A(theta) u`` of the homogeneous form on scalars, as a 3-tuple (allocation-free):
+    ``(e0^2 - e.e) u + 2 e (e.u) + 2 e0 (e x u)``.
+
+    ``A(theta)^T u`` is the same call with ``e`` negated (``-e1, -e2, -e3``): the
+    quadratic terms keep their sign and ``e0 e~`` changes its, exactly in floating point.
+    """
+    s = e0 * e0 - (e1 * e1 + e2 * e2 + e3 * e3)
+    eu = e1 * u0 + e2 * u1 + e3 * u2
+    return (
+        s * u0 + 2.0 * e1 * eu + 2.0 * e0 * (e2 * u2 - e3 * u1),
+        s * u1 + 2.0 * e2 * eu + 2.0 * e0 * (e3 * u0 - e1 * u2),
+        s * u2 + 2.0 * e3 * eu + 2.0 * e0 * (e1 * u1 - e2 * u0),
+    )
+
+
 @numba.njit(cache=True)
 def rotate(theta: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """``A(theta) u`` of the homogeneous form without forming ``A``:
-    ``(e0^2 - e.e) u + 2 e (e.u) + 2 e0 (e x u)``."""
-    e0, e1, e2, e3 = theta[0], theta[1], theta[2], theta[3]
-    s = e0 * e0 - (e1 * e1 + e2 * e2 + e3 * e3)
-    eu = e1 * u[0] + e2 * u[1] + e3 * u[2]
+    """``A(theta) u`` of the homogeneous form without forming ``A`` (:func:`rotate_components`)."""
     out = np.empty(3)
-    out[0] = s * u[0] + 2.0 * e1 * eu + 2.0 * e0 * (e2 * u[2] - e3 * u[1])
-    out[1] = s * u[1] + 2.0 * e2 * eu + 2.0 * e0 * (e3 * u[0] - e1 * u[2])
-    out[2] = s * u[2] + 2.0 * e3 * eu + 2.0 * e0 * (e1 * u[1] - e2 * u[0])
+    out[0], out[1], out[2] = rotate_components(
+        theta[0], theta[1], theta[2], theta[3], u[0], u[1], u[2]
+    )
     return out
 
 
 @numba.njit(cache=True)
 def rotate_transpose(theta: np.ndarray, f: np.ndarray) -> np.ndarray:
     """``A(theta)^T f``: ``(e0^2 - e.e) f + 2 e (e.f) - 2 e0 (e x f)``."""
-    e0, e1, e2, e3 = theta[0], theta[1], theta[2], theta[3]
-    s = e0 * e0 - (e1 * e1 + e2 * e2 + e3 * e3)
-    ef = e1 * f[0] + e2 * f[1] + e3 * f[2]
     out = np.empty(3)
-    out[0] = s * f[0] + 2.0 * e1 * ef - 2.0 * e0 * (e2 * f[2] - e3 * f[1])
-    out[1] = s * f[1] + 2.0 * e2 * ef - 2.0 * e0 * (e3 * f[0] - e1 * f[2])
-    out[2] = s * f[2] + 2.0 * e3 * ef - 2.0 * e0 * (e1 * f[1] - e2 * f[0])
+    out[0], out[1], out[2] = rotate_components(
+        theta[0], -theta[1], -theta[2], -theta[3], f[0], f[1], f[2]
+    )
     return out
 
 

@@ -97,17 +97,9 @@ def rotate(theta, v):
 
 @_jit
 def rotate_transpose(theta, v):
-    """``A(theta)^T v`` (inertial to body components)."""
-    e0 = theta[0]
-    e = (theta[1], theta[2], theta[3])
-    ev = dot3(e, v)
-    exv = cross3(e, v)
-    k = e0 * e0 - dot3(e, e)
-    return (
-        k * v[0] + 2.0 * (e[0] * ev - e0 * exv[0]),
-        k * v[1] + 2.0 * (e[1] * ev - e0 * exv[1]),
-        k * v[2] + 2.0 * (e[2] * ev - e0 * exv[2]),
-    )
+    """``A(theta)^T v`` (inertial to body components): :func:`rotate` with ``e`` negated,
+    which leaves the quadratic terms and flips ``e0 e~``, exactly in floating point."""
+    return rotate((theta[0], -theta[1], -theta[2], -theta[3]), v)
 
 
 @_jit

@@ -95,18 +95,6 @@ _N_PARAMS = 19  # _AXIS takes 3
 
 
 @numba.njit(cache=True, inline="always")
-def _rotate(e0, e1, e2, e3, u0, u1, u2):
-    """``A(theta) u`` of the homogeneous quadratic form (Shabana eq. 2.105), as scalars."""
-    s = e0 * e0 - (e1 * e1 + e2 * e2 + e3 * e3)
-    eu = 2.0 * (e1 * u0 + e2 * u1 + e3 * u2)
-    return (
-        s * u0 + e1 * eu + 2.0 * e0 * (e2 * u2 - e3 * u1),
-        s * u1 + e2 * eu + 2.0 * e0 * (e3 * u0 - e1 * u2),
-        s * u2 + e3 * eu + 2.0 * e0 * (e1 * u1 - e2 * u0),
-    )
-
-
-@numba.njit(cache=True, inline="always")
 def _rotate_rate(a, b, u0, u1, u2):
     """``d(A(theta) u)/dt = 2 B(theta, theta_dot) u`` for ``a = theta``, ``b = theta_dot``.
 
@@ -131,7 +119,7 @@ def _add_point_force(rhs, o, theta, u0, u1, u2, f0, f1, f2):
     """``rhs[o:o+7] += [F, 2 G_bar^T (u x A^T F)]`` (Shabana eq. 7.144), allocation-free."""
     e0, e1, e2, e3 = theta[0], theta[1], theta[2], theta[3]
     # A^T F = A(theta with -e) F for the homogeneous form
-    g0, g1, g2 = _rotate(e0, -e1, -e2, -e3, f0, f1, f2)
+    g0, g1, g2 = mbk.rotate_components(e0, -e1, -e2, -e3, f0, f1, f2)
     m0 = u1 * g2 - u2 * g1
     m1 = u2 * g0 - u0 * g2
     m2 = u0 * g1 - u1 * g0
@@ -158,7 +146,7 @@ def add_spring_dampers(q, qd, body_i, body_j, params, rhs):
         p = params[k]
         oi = 7 * body_i[k]
         ti = q[oi + 3 : oi + 7]
-        ri = _rotate(ti[0], ti[1], ti[2], ti[3], p[0], p[1], p[2])
+        ri = mbk.rotate_components(ti[0], ti[1], ti[2], ti[3], p[0], p[1], p[2])
         vi = _rotate_rate(ti, qd[oi + 3 : oi + 7], p[0], p[1], p[2])
         gap = 0.0
         rate = 0.0
@@ -169,7 +157,7 @@ def add_spring_dampers(q, qd, body_i, body_j, params, rhs):
         else:
             oj = 7 * body_j[k]
             tj = q[oj + 3 : oj + 7]
-            rj = _rotate(tj[0], tj[1], tj[2], tj[3], p[3], p[4], p[5])
+            rj = mbk.rotate_components(tj[0], tj[1], tj[2], tj[3], p[3], p[4], p[5])
             vj = _rotate_rate(tj, qd[oj + 3 : oj + 7], p[3], p[4], p[5])
             for a in range(3):
                 gap += p[6 + a] * (q[oi + a] + ri[a] - q[oj + a] - rj[a])

@@ -104,6 +104,17 @@ class Constraint(ABC):
         return f"{type(self).__name__}({self.name!r}; {names}; {self.n_equations} eq.)"
 
 
+def _second_body(constraint: Constraint, q, qd):
+    """``(q, qd, q_j, qd_j, ground)`` of a constraint between a body and another body or
+    ground (then ``q_j`` is a placeholder the kernels ignore)."""
+    q = np.asarray(q, float)
+    qd = np.asarray(qd, float)
+    ground = len(constraint.bodies) == 1
+    if ground:
+        return q, qd, _DUMMY7, _DUMMY7, True
+    return q, qd, q[7:14], qd[7:14], False
+
+
 class EulerParameterNorm(Constraint):
     """``theta^T theta - 1 = 0`` of one body (Shabana eq. 7.11)."""
 
@@ -185,11 +196,7 @@ class RotationLock(Constraint):
         self.reference_axis = _vector(f"{self.name}.reference_axis", reference_axis, 3, unit=True)
 
     def blocks(self, q, s, qd, sd, t):
-        q = np.asarray(q, float)
-        qd = np.asarray(qd, float)
-        ground = len(self.bodies) == 1
-        qj = _DUMMY7 if ground else q[7:14]
-        qdj = _DUMMY7 if ground else qd[7:14]
+        q, qd, qj, qdj, ground = _second_body(self, q, qd)
         c, cq, ct, qdd = ck.rotation_lock_blocks(
             q[0:7], qd[0:7], self.axis, qj, qdj, self.reference_axis, ground
         )
@@ -225,11 +232,7 @@ class SphericalJoint(Constraint):
         self.other_point = _vector(f"{self.name}.other_point", other_point, 3)
 
     def blocks(self, q, s, qd, sd, t):
-        q = np.asarray(q, float)
-        qd = np.asarray(qd, float)
-        ground = len(self.bodies) == 1
-        qj = _DUMMY7 if ground else q[7:14]
-        qdj = _DUMMY7 if ground else qd[7:14]
+        q, qd, qj, qdj, ground = _second_body(self, q, qd)
         c, cq, ct, qdd = ck.spherical_joint_blocks(
             q[0:7], qd[0:7], self.point, qj, qdj, self.other_point, ground
         )

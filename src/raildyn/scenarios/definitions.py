@@ -188,6 +188,17 @@ def _check_disturbance(scenario) -> None:
         )
 
 
+def _check_braking(scenario) -> None:
+    """Checks shared by the braking scenarios: speed, disturbance, friction, lock ratio."""
+    _speed("initial_speed", scenario.initial_speed)
+    _check_disturbance(scenario)
+    if scenario.friction is not None:
+        require_positive("friction", scenario.friction)
+    ratio = require_positive("lock_ratio", scenario.lock_ratio)
+    if ratio >= 1.0:
+        raise ParameterError("lock_ratio", scenario.lock_ratio, "must be < 1 (1 is rolling)")
+
+
 def _with_running_conditions(model, disturbance, **changes):
     """``model.rebuild(...)`` with the disturbance and ``changes``, keeping the static pose.
 
@@ -335,13 +346,7 @@ class TorqueSequence:
     torque: PiecewiseLinearTorque = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        _speed("initial_speed", self.initial_speed)
-        _check_disturbance(self)
-        if self.friction is not None:
-            require_positive("friction", self.friction)
-        ratio = require_positive("lock_ratio", self.lock_ratio)
-        if ratio >= 1.0:
-            raise ParameterError("lock_ratio", self.lock_ratio, "must be < 1 (1 is rolling)")
+        _check_braking(self)
         points = tuple((float(t), float(m)) for t, m in _pairs(self.points))
         object.__setattr__(self, "points", points)
         object.__setattr__(self, "torque", PiecewiseLinearTorque(points))
@@ -483,13 +488,7 @@ class FrictionBraking:
     def __post_init__(self) -> None:
         from raildyn.multibody.forces import BRAKE_REGULARISATION_SPEED
 
-        _speed("initial_speed", self.initial_speed)
-        _check_disturbance(self)
-        if self.friction is not None:
-            require_positive("friction", self.friction)
-        ratio = require_positive("lock_ratio", self.lock_ratio)
-        if ratio >= 1.0:
-            raise ParameterError("lock_ratio", self.lock_ratio, "must be < 1 (1 is rolling)")
+        _check_braking(self)
         floor = require_positive("speed_floor", self.speed_floor, allow_zero=True)
         if floor >= self.initial_speed:
             raise ParameterError(

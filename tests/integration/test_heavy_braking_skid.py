@@ -93,4 +93,4 @@ def test_friction_braking_configures_the_brake_and_keeps_the_static_pose(model):
     assert scenario.torque(1.5) == pytest.approx(-5e3)  # the commanded torque, signed
     assert configured.parameters.friction == 0.2
     np.testing.assert_array_equal(configured.static_pose[0], model.static_state()[0])
-    assert configured.system.evaluator.brake is not None  # the compiled path has it
+    assert len(configured.system.evaluator.brakes) == 1  # the compiled path has it

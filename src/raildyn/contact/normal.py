@@ -245,6 +245,31 @@ def hertz_coefficients_kernel(curvature_a: float, curvature_b: float) -> tuple:
 
 
 @numba.njit(cache=True)
+def hertz_semi_axes(
+    normal_force: float,
+    curvature_a: float,
+    curvature_b: float,
+    m: float,
+    n: float,
+    contact_modulus: float,
+) -> tuple:
+    """Hertz semi-axes ``(a, b)`` (m) from the coefficients ``m, n`` of the curvatures.
+
+    ``c = (3 N / (4 E* (A + B)))^(1/3)``, the major semi-axis ``m c`` lies along the
+    smaller curvature sum, the minor ``n c`` (Johnson, *Contact Mechanics*, 1985,
+    sec. 4.2). ``m, n`` (:func:`hertz_coefficients_kernel`) depend on the curvatures
+    only, so the compiled engine computes them once per state and calls this inside
+    the normal-force fixed point.
+    """
+    scale = (3.0 * normal_force / (4.0 * contact_modulus * (curvature_a + curvature_b))) ** (
+        1.0 / 3.0
+    )
+    if curvature_a <= curvature_b:
+        return m * scale, n * scale
+    return n * scale, m * scale
+
+
+@numba.njit(cache=True)
 def hertz_kernel(
     normal_force: float, curvature_a: float, curvature_b: float, contact_modulus: float
 ) -> tuple:
@@ -258,15 +283,8 @@ def hertz_kernel(
     m, n, _k, first = hertz_coefficients_kernel(curvature_a, curvature_b)
     if normal_force <= 0.0:
         return 0.0, 0.0, 0.0, 0.0, m, n
-    scale = (3.0 * normal_force / (4.0 * contact_modulus * (curvature_a + curvature_b))) ** (
-        1.0 / 3.0
-    )
-    major = m * scale
-    minor = n * scale
-    if curvature_a <= curvature_b:
-        a, b = major, minor
-    else:
-        a, b = minor, major
+    a, b = hertz_semi_axes(normal_force, curvature_a, curvature_b, m, n, contact_modulus)
+    minor = min(a, b)
     p0 = 3.0 * normal_force / (2.0 * math.pi * a * b)
     approach = p0 * minor * first / contact_modulus
     return a, b, p0, approach, m, n

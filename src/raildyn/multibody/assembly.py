@@ -27,43 +27,86 @@ from raildyn.multibody import constraint_kernels as ck
 from raildyn.multibody.kernels import (
     body_mass_block,
     body_quadratic_velocity,
-    dot,
-    point_force_generalized,
-    point_position,
-    point_velocity,
+    rotate_components,
 )
 
 _GRAVITY = 0
 _SPRING_DAMPER = 1
 
 
-@numba.njit(cache=True)
-def spring_damper_local(qi, qdi, qj, qdj, params, j_is_ground):
-    """Generalised forces (7,), (7,) of a linear spring-damper along a fixed axis.
+@numba.njit(cache=True, inline="always")
+def rotate_rate(a, b, u0, u1, u2):
+    """``d(A(theta) u)/dt = 2 B(theta, theta_dot) u`` for ``a = theta``, ``b = theta_dot``.
 
-    ``params = [u_i(3), u_j(3), d(3), k, c, L0]``; see
-    :class:`raildyn.multibody.forces.LinearSpringDamper`.
+    ``A(theta) u = B(theta, theta) u`` with the symmetric bilinear form
+    ``B(a, b) u = (a0 b0 - a.b) u + a (b.u) + b (a.u) + a0 (b x u) + b0 (a x u)``, so the
+    rate is exact for the homogeneous form (equal to ``(d(A u)/d theta) theta_dot``).
     """
-    u_i = params[0:3].copy()
-    u_j = params[3:6].copy()
-    d = params[6:9].copy()
-    r_i = point_position(qi, u_i)
-    v_i = point_velocity(qi, qdi, u_i)
-    if j_is_ground:
-        r_j = u_j
-        v_j = np.zeros(3)
+    a0, a1, a2, a3 = a[0], a[1], a[2], a[3]
+    b0, b1, b2, b3 = b[0], b[1], b[2], b[3]
+    s = a0 * b0 - (a1 * b1 + a2 * b2 + a3 * b3)
+    bu = b1 * u0 + b2 * u1 + b3 * u2
+    au = a1 * u0 + a2 * u1 + a3 * u2
+    return (
+        2.0 * (s * u0 + a1 * bu + b1 * au + a0 * (b2 * u2 - b3 * u1) + b0 * (a2 * u2 - a3 * u1)),
+        2.0 * (s * u1 + a2 * bu + b2 * au + a0 * (b3 * u0 - b1 * u2) + b0 * (a3 * u0 - a1 * u2)),
+        2.0 * (s * u2 + a3 * bu + b3 * au + a0 * (b1 * u1 - b2 * u0) + b0 * (a1 * u1 - a2 * u0)),
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def add_point_force(rhs, o, theta, u0, u1, u2, f0, f1, f2):
+    """``rhs[o:o+7] += [F, 2 G_bar^T (u x A^T F)]`` (Shabana eq. 7.144), allocation-free."""
+    e0, e1, e2, e3 = theta[0], theta[1], theta[2], theta[3]
+    # A^T F = A(theta with -e) F for the homogeneous form
+    g0, g1, g2 = rotate_components(e0, -e1, -e2, -e3, f0, f1, f2)
+    m0 = u1 * g2 - u2 * g1
+    m1 = u2 * g0 - u0 * g2
+    m2 = u0 * g1 - u1 * g0
+    rhs[o] += f0
+    rhs[o + 1] += f1
+    rhs[o + 2] += f2
+    rhs[o + 3] += 2.0 * (-e1 * m0 - e2 * m1 - e3 * m2)
+    rhs[o + 4] += 2.0 * (e0 * m0 - e3 * m1 + e2 * m2)
+    rhs[o + 5] += 2.0 * (e3 * m0 + e0 * m1 - e1 * m2)
+    rhs[o + 6] += 2.0 * (-e2 * m0 + e1 * m1 + e0 * m2)
+
+
+@numba.njit(cache=True)
+def add_spring_damper(q, qd, body_i, body_j, p, rhs):
+    """A linear spring-damper along a fixed axis into ``rhs`` (allocation-free).
+
+    ``p = [u_i(3), u_j(3), d(3), k, c, L0]`` (see
+    :class:`raildyn.multibody.forces.LinearSpringDamper`):
+    ``F = -(k (d.(r_i - r_j) - L0) + c d.(v_i - v_j)) d`` on body ``i`` at ``u_i``,
+    ``-F`` on body ``j`` at ``u_j``; ``body_j < 0`` is ground with ``u_j`` inertial.
+    Written with scalars: twelve suspension elements cost ~0.3 us here against ~9 us
+    through the array helpers.
+    """
+    oi = 7 * body_i
+    ti = q[oi + 3 : oi + 7]
+    ri = rotate_components(ti[0], ti[1], ti[2], ti[3], p[0], p[1], p[2])
+    vi = rotate_rate(ti, qd[oi + 3 : oi + 7], p[0], p[1], p[2])
+    gap = 0.0
+    rate = 0.0
+    if body_j < 0:
+        for a in range(3):
+            gap += p[6 + a] * (q[oi + a] + ri[a] - p[3 + a])
+            rate += p[6 + a] * (qd[oi + a] + vi[a])
     else:
-        r_j = point_position(qj, u_j)
-        v_j = point_velocity(qj, qdj, u_j)
-    extension = dot(d, r_i - r_j) - params[11]
-    rate = dot(d, v_i - v_j)
-    force = -(params[9] * extension + params[10] * rate) * d
-    out_i = point_force_generalized(qi[3:7], u_i, force)
-    if j_is_ground:
-        out_j = np.zeros(7)
-    else:
-        out_j = point_force_generalized(qj[3:7], u_j, -force)
-    return out_i, out_j
+        oj = 7 * body_j
+        tj = q[oj + 3 : oj + 7]
+        rj = rotate_components(tj[0], tj[1], tj[2], tj[3], p[3], p[4], p[5])
+        vj = rotate_rate(tj, qd[oj + 3 : oj + 7], p[3], p[4], p[5])
+        for a in range(3):
+            gap += p[6 + a] * (q[oi + a] + ri[a] - q[oj + a] - rj[a])
+            rate += p[6 + a] * (qd[oi + a] + vi[a] - qd[oj + a] - vj[a])
+    magnitude = -(p[9] * (gap - p[11]) + p[10] * rate)
+    f0, f1, f2 = magnitude * p[6], magnitude * p[7], magnitude * p[8]
+    add_point_force(rhs, oi, ti, p[0], p[1], p[2], f0, f1, f2)
+    if body_j >= 0:
+        oj = 7 * body_j
+        add_point_force(rhs, oj, q[oj + 3 : oj + 7], p[3], p[4], p[5], -f0, -f1, -f2)
 
 
 @numba.njit(cache=True)
@@ -125,17 +168,7 @@ def assemble_builtin(
         if frc_codes[k] == _GRAVITY:
             rhs[oi : oi + 3] += p[0:3]
         else:
-            j = frc_body_j[k]
-            ground = j < 0
-            oj = 7 * j
-            qj = dummy if ground else q[oj : oj + 7].copy()
-            qdj = dummy if ground else qd[oj : oj + 7].copy()
-            f_i, f_j = spring_damper_local(
-                q[oi : oi + 7].copy(), qd[oi : oi + 7].copy(), qj, qdj, p, ground
-            )
-            rhs[oi : oi + 7] += f_i
-            if not ground:
-                rhs[oj : oj + 7] += f_j
+            add_spring_damper(q, qd, i, frc_body_j[k], p, rhs)
     for k in range(con_codes.size):
         i = con_body_i[k]
         j = con_body_j[k]

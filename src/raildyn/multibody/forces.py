@@ -179,13 +179,17 @@ class LinearSpringDamper(ForceElement):
 
 
 def spring_damper_forces(q, qd, params, j_is_ground) -> np.ndarray:
-    """Python front of :func:`raildyn.multibody.assembly.spring_damper_local`."""
-    from raildyn.multibody.assembly import spring_damper_local
+    """Local generalised forces (7,) or (14,) of a spring-damper.
 
-    qj = np.zeros(7) if j_is_ground else q[7:14]
-    qdj = np.zeros(7) if j_is_ground else qd[7:14]
-    qi_out, qj_out = spring_damper_local(q[0:7], qd[0:7], qj, qdj, params, j_is_ground)
-    return qi_out if j_is_ground else np.concatenate((qi_out, qj_out))
+    The Python front of :func:`raildyn.multibody.assembly.add_spring_damper`.
+    """
+    from raildyn.multibody.assembly import add_spring_damper
+
+    q = np.ascontiguousarray(q, dtype=float)
+    qd = np.ascontiguousarray(qd, dtype=float)
+    out = np.zeros(7 if j_is_ground else 14)
+    add_spring_damper(q, qd, 0, -1 if j_is_ground else 1, np.asarray(params, float), out)
+    return out
 
 
 class AxisTorque(ForceElement):

@@ -106,6 +106,7 @@ class MultibodySystem:
         self.lagged_multipliers: np.ndarray | None = None
         self.fixed_point_counts = [0, 0]  # [solves, iterations] for diagnostics
         self.evaluator = None
+        self._engine_factory = None
         self._finalized = False
 
     # ------------------------------------------------------------------ building
@@ -130,13 +131,13 @@ class MultibodySystem:
         if not callable(function):
             raise ParameterError("state_force", function, "must be callable")
         self.state_forces.append((function, bool(uses_multipliers)))
+        self._finalized = False
         self.evaluator = None
 
     def attach_evaluator(self, evaluator):
         """Send ``assemble``, ``solve`` and ``rhs`` to a compiled evaluator of this system.
 
-        ``evaluator`` (e.g.
-        :class:`raildyn.railway.vehicles.compiled.CompiledWheelsetInBogie`) has
+        ``evaluator`` (e.g. :class:`raildyn.railway.engine.CompiledSystem`) has
         ``assemble(t, q, s, qd, sd)`` (fills this system's arrays, without
         multiplier-dependent forces), ``solve(t, q, s, qd, sd)`` and ``rhs(t, y)``
         with the semantics of the methods here. ``solve`` and ``rhs`` use it only
@@ -145,6 +146,19 @@ class MultibodySystem:
         """
         self._ready()
         self.evaluator = evaluator
+
+    def use_engine(self, build):
+        """Evaluate through the evaluator ``build(system)``, rebuilt after every change.
+
+        ``build`` (e.g. the one of :func:`raildyn.railway.engine.compile_system`) returns
+        an evaluator as for :meth:`attach_evaluator`, or ``None`` for the Python path.
+        Adding a constraint or a force later builds it again for the new element set,
+        so an added element never silently detaches the compiled path.
+        """
+        self._engine_factory = build
+        self.evaluator = None
+        self._finalized = False
+        self._ready()
 
     def _compiled_solver(self):
         if self.multiplier_coupling == "fixed_point" and self.baumgarte is None:
@@ -237,6 +251,8 @@ class MultibodySystem:
             )
             self._python_scatter.append((c, cols, scols, rows, grows, index))
         self._finalized = True
+        if self._engine_factory is not None and self.evaluator is None:
+            self.evaluator = self._engine_factory(self)
 
     def _ready(self):
         if not self._finalized:
@@ -488,7 +504,8 @@ class MultibodySystem:
 
     def rhs(self, t, y) -> np.ndarray:
         """``dy/dt`` for ``y = [q, s, q_dot, s_dot]`` (the integrator's ``f(t, y)``)."""
-        compiled = self._compiled_solver() if self._finalized else None
+        self._ready()
+        compiled = self._compiled_solver()
         if compiled is not None:
             return compiled.rhs(t, y)
         q, s, qd, sd = self.unpack(y)

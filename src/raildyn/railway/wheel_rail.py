@@ -21,6 +21,7 @@ Sign of ``Q_d``: the acceleration equation is ``C_q q_ddot + C_s s_ddot = Q_d`` 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numba
@@ -337,6 +338,71 @@ def contact_pair_kernel(
         out_qd[5:10],
     )
     return status_right + 10 * status_left
+
+
+@numba.njit(cache=True)
+def contact_kinematics_kernel(qw, qwd, qr, qrd, surface, breaks_w, coef_w, r0, offset, sigma,
+                       breaks_r, coef_r, irregularity, out):  # fmt: skip
+    """Contact frame, material points and velocities, curvatures of one contact.
+
+    The compiled form of :meth:`WheelRailContact.kinematics` (used by the compiled
+    engine, :mod:`raildyn.railway.engine`, for the creepages and the creep forces).
+    ``out`` (29,): ``t1, t2, n, wheel point u_w (wheelset frame), rail point u_r (rail
+    frame), wheel velocity, rail velocity, wheel omega, rail omega`` (3 each), then
+    the Hertz curvature sums ``A, B`` (1/m).
+    """
+    phi, u_w, x, u_r = surface[0], surface[1], surface[2], surface[3]
+    f, f1, f2, _ = evaluate(breaks_w, coef_w, u_w)
+    g, g1, g2, _ = evaluate(breaks_r, coef_r, u_r)
+    d0, d1, _, _ = lateral_displacement(irregularity, x)
+    radius = r0 + f
+    wheel_body = np.empty(3)
+    wheel_body[0] = radius * math.sin(phi)
+    wheel_body[1] = sigma * (offset + u_w)
+    wheel_body[2] = -radius * math.cos(phi)
+    theta_r = qr[3:7]
+    rail_local = np.empty(3)
+    rail_local[0] = x
+    rail_local[1] = sigma * u_r
+    rail_local[2] = g
+    rail_arm = mbk.rotate(theta_r, rail_local)
+    rail_arm[1] += d0
+    e_x = np.zeros(3)
+    e_x[0] = 1.0
+    t1 = mbk.rotate(theta_r, e_x)
+    t1[1] += d1
+    t2_local = np.empty(3)
+    t2_local[0] = 0.0
+    t2_local[1] = sigma
+    t2_local[2] = g1
+    t2 = mbk.rotate(theta_r, t2_local)
+    # n = sigma t1 x t2 (points from the rail into the wheel on both sides)
+    n = np.empty(3)
+    n[0] = sigma * (t1[1] * t2[2] - t1[2] * t2[1])
+    n[1] = sigma * (t1[2] * t2[0] - t1[0] * t2[2])
+    n[2] = sigma * (t1[0] * t2[1] - t1[1] * t2[0])
+    n /= math.sqrt(mbk.dot(n, n))
+    t1 /= math.sqrt(mbk.dot(t1, t1))
+    lateral = np.empty(3)
+    lateral[0] = n[1] * t1[2] - n[2] * t1[1]
+    lateral[1] = n[2] * t1[0] - n[0] * t1[2]
+    lateral[2] = n[0] * t1[1] - n[1] * t1[0]
+    rail_material = mbk.rotate_transpose(theta_r, rail_arm)
+    out[0:3] = t1
+    out[3:6] = lateral
+    out[6:9] = n
+    out[9:12] = wheel_body
+    out[12:15] = rail_material
+    out[15:18] = mbk.point_velocity(qw, qwd, wheel_body)
+    out[18:21] = mbk.point_velocity(qr, qrd, rail_material)
+    out[21:24] = 2.0 * mbk.mv(mbk.g_mat(qw[3:7]), qwd[3:7])
+    out[24:27] = 2.0 * mbk.mv(mbk.g_mat(theta_r), qrd[3:7])
+    slope = 1.0 + f1 * f1
+    rolling = 1.0 / (math.sqrt(slope) * radius)
+    wheel_lateral = -f2 / slope**1.5
+    rail_lateral = -g2 / (1.0 + g1 * g1) ** 1.5
+    out[27] = 0.5 * rolling
+    out[28] = 0.5 * (wheel_lateral + rail_lateral)
 
 
 # --- Python level: one contact ---------------------------------------------------------

@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
+
 from raildyn.contact.creep.base import (
     ZERO_FORCES,
     CreepForces,
@@ -27,7 +29,7 @@ from raildyn.contact.creep.base import (
     check_inputs,
 )
 from raildyn.contact.creepage import Creepage
-from raildyn.contact.kalker import kalker_coefficients
+from raildyn.contact.kalker import kalker_coefficients, kalker_kernel
 from raildyn.contact.normal import ContactEllipse, Material
 
 
@@ -70,20 +72,43 @@ class KalkerLinear:
             as_friction(friction, None)  # validates the coefficient even when unused
         if force == 0.0:
             return ZERO_FORCES
-        g = material.shear_modulus
-        c = ellipse.c
-        c11, c22, c23 = kalker_coefficients(ellipse.ratio, material.poisson_ratio)
-        fx = g * c * c * c11 * creepage.longitudinal
-        fy = g * c * c * c22 * creepage.lateral + g * c**3 * c23 * creepage.spin
-        mz = -g * c**3 * c23 * creepage.lateral
-        if self.spin_moment_coefficient is not None:
-            mz += g * c**4 * self.spin_moment_coefficient * creepage.spin
+        kalker_coefficients(ellipse.ratio, material.poisson_ratio)  # checks a/b and nu
+        c33 = math.nan if self.spin_moment_coefficient is None else self.spin_moment_coefficient
+        fx, fy, mz = kalker_linear_kernel(
+            ellipse.a, ellipse.b, material.shear_modulus, material.poisson_ratio,
+            creepage.longitudinal, creepage.lateral, creepage.spin, c33,
+        )  # fmt: skip
         if self.limit_to_friction:
             law = as_friction(friction, self.friction)
             slip = abs(speed) * math.hypot(creepage.longitudinal, creepage.lateral)
-            bound = law.coefficient(slip) * force
-            total = math.hypot(fx, fy)
-            if total > bound:
-                scale = bound / total
-                fx, fy, mz = fx * scale, fy * scale, mz * scale
-        return CreepForces(fx, fy, mz)
+            fx, fy, mz = saturate_to_friction(fx, fy, mz, law.coefficient(slip) * force)
+        return CreepForces(float(fx), float(fy), float(mz))
+
+
+@numba.njit(cache=True)
+def kalker_linear_kernel(a, b, shear_modulus, poisson_ratio, xi_x, xi_y, spin, c33) -> tuple:
+    """``(Fx, Fy, Mz)`` (N, N, N m) of Kalker's linear theory for plain floats.
+
+    The formulas of the module docstring with ``C11, C22, C23`` from
+    :func:`raildyn.contact.kalker.kalker_kernel` at ``a/b``; ``c33 = nan`` leaves the
+    ``C33`` spin term out of ``Mz``. No checks (see :meth:`KalkerLinear.forces`).
+    """
+    c11, c22, c23 = kalker_kernel(a / b, poisson_ratio)
+    g = shear_modulus
+    c = math.sqrt(a * b)
+    fx = g * c * c * c11 * xi_x
+    fy = g * c * c * c22 * xi_y + g * c**3 * c23 * spin
+    mz = -g * c**3 * c23 * xi_y
+    if not math.isnan(c33):
+        mz += g * c**4 * c33 * spin
+    return fx, fy, mz
+
+
+@numba.njit(cache=True)
+def saturate_to_friction(fx, fy, mz, bound) -> tuple:
+    """Scale ``(Fx, Fy, Mz)`` down so that ``hypot(Fx, Fy) <= bound`` (N), direction kept."""
+    total = math.hypot(fx, fy)
+    if total > bound:
+        scale = bound / total
+        return fx * scale, fy * scale, mz * scale
+    return fx, fy, mz

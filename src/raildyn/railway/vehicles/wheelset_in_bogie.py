@@ -47,6 +47,7 @@ from raildyn.multibody.forces import (
 from raildyn.multibody.rotations import g_bar_matrix, to_rotation_sequence
 from raildyn.multibody.system import MultibodySystem
 from raildyn.railway.contact_forces import WheelRailCreepForces
+from raildyn.railway.engine import compile_system
 from raildyn.railway.irregularities import Irregularity
 from raildyn.railway.vehicles.parameters import WheelsetInBogieParameters
 from raildyn.railway.wheel_rail import WheelRailConstraint, static_contact, wheelset_contacts
@@ -210,15 +211,19 @@ def _rail_body(side: Side, contact) -> RigidBody:
     )
 
 
-def _suspension(parameters, wheelset, frame) -> list[LinearSpringDamper]:
-    """Table 4.1: a spring and damper along x, y, z on each side, on the axle axis."""
+def _suspension(parameters, wheelset, frame, frame_offset=0.0) -> list[LinearSpringDamper]:
+    """Table 4.1: a spring and damper along x, y, z on each side, on the axle axis.
+
+    ``frame_offset`` (m) is the axle's longitudinal position in the frame (0 for the
+    reference case's one wheelset).
+    """
     susp = parameters.suspension
     weight_per_side = parameters.bogie_frame.mass * GRAVITY / 2.0
     elements = []
     for side in (Side.RIGHT, Side.LEFT):
         sigma = 1.0 if side == Side.LEFT else -1.0
         point = np.array([0.0, sigma * susp.half_spacing, 0.0])
-        frame_point = point - np.array([0.0, 0.0, parameters.frame_height])
+        frame_point = point + np.array([frame_offset, 0.0, -parameters.frame_height])
         for axis_name, element in (
             ("x", susp.longitudinal),
             ("y", susp.lateral),
@@ -320,7 +325,7 @@ def _assemble(
     system.add_state_force(creep_forces, uses_multipliers=True)
     system.finalize()
     if compiled:
-        _attach_compiled(system, creep_forces, wheelset, frame, axle_torque, friction_brake)
+        compile_system(system)
     return WheelsetInBogie(
         system=system,
         bodies={
@@ -340,31 +345,6 @@ def _assemble(
         irregularities=dict(irregularities or {}),
         brake=None if friction_brake is None else friction_brake.limit,
     )
-
-
-def _attach_compiled(system, creep_forces, wheelset, frame, axle_torque, brake=None):
-    """Attach the compiled evaluator when the creep model has a compiled form."""
-    from raildyn.railway.vehicles.compiled import CompiledWheelsetInBogie, creep_parameters
-
-    table = creep_parameters(
-        creep_forces.creep_model,
-        creep_forces.friction,
-        creep_forces.material,
-        creep_forces.minimum_speed,
-    )
-    if table is None:
-        return  # e.g. FASTSIM: the generic Python path
-    evaluator = CompiledWheelsetInBogie(
-        system,
-        creep_forces.contacts,
-        table,
-        wheelset,
-        torque=None if axle_torque is None else axle_torque.torque,
-        torque_axis=AXES["y"] if axle_torque is None else axle_torque.axis,
-        reaction_body=frame,
-        brake=brake,
-    )
-    system.attach_evaluator(evaluator)
 
 
 def wheelset_in_bogie(

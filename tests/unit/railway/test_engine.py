@@ -1,9 +1,11 @@
-"""The compiled right-hand side of the wheelset-in-bogie model against the generic path.
+"""The compiled engine against the generic Python path, on every model it serves.
 
 The generic Python path of :class:`raildyn.multibody.system.MultibodySystem` (every
 element through its object, Anderson fixed point on the multipliers) is the
-reference implementation; the compiled evaluator must give the same accelerations,
-multipliers and contact quantities to round-off and fixed-point tolerance.
+reference implementation; the compiled engine (:mod:`raildyn.railway.engine`) must
+give the same accelerations, multipliers and contact quantities to round-off and
+fixed-point tolerance: on the reference wheelset-in-bogie model, on two wheelsets in
+one bogie frame (four contacts), and with every creep model.
 """
 
 from __future__ import annotations
@@ -14,8 +16,8 @@ import pytest
 from raildyn.errors import ContactError
 from raildyn.integrate.projection import project_positions, project_velocities
 from raildyn.multibody.rotations import from_rotation_sequence, to_rotation_sequence
+from raildyn.railway.engine import CONTACT_FIELDS, CompiledSystem
 from raildyn.railway.vehicles import wheelset_in_bogie
-from raildyn.railway.vehicles.compiled import CONTACT_FIELDS, CompiledWheelsetInBogie
 
 SPEED = 15.0
 RELATIVE = 1e-10
@@ -34,7 +36,7 @@ def _tight(model):
 def pair():
     compiled = _tight(wheelset_in_bogie(constant_speed=SPEED))
     generic = _tight(compiled.rebuild(compiled=False))
-    assert isinstance(compiled.system.evaluator, CompiledWheelsetInBogie)
+    assert isinstance(compiled.system.evaluator, CompiledSystem)
     assert generic.system.evaluator is None
     return compiled, generic
 
@@ -134,9 +136,12 @@ def test_kalker_linear_model():
     _compare(compiled, generic, y)
 
 
-def test_fastsim_falls_back_to_the_generic_path():
-    model = wheelset_in_bogie(constant_speed=SPEED, creep_model="fastsim")
-    assert model.system.evaluator is None
+def test_fastsim_model_is_compiled_and_equal():
+    compiled = _tight(wheelset_in_bogie(constant_speed=SPEED, creep_model="fastsim"))
+    generic = _tight(compiled.rebuild(compiled=False))
+    assert isinstance(compiled.system.evaluator, CompiledSystem)
+    y = _disturbed_state(compiled, 0.002, 0.001, 0.02, 0.0)
+    _compare(compiled, generic, y)
 
 
 def test_lagged_coupling_uses_the_generic_solve():
@@ -258,7 +263,7 @@ def test_friction_brake_path(spin, state):
     brake = lambda t: 25e3 if t >= 0.2 else 0.0  # noqa: E731
     compiled = _tight(wheelset_in_bogie(brake=brake))
     generic = _tight(compiled.rebuild(compiled=False))
-    assert compiled.system.evaluator.brake is not None, state
+    assert len(compiled.system.evaluator.brakes) == 1, state
     y = compiled.initial_state(SPEED)
     if spin is not None:
         y = _with_spin(compiled, y, spin)
@@ -284,3 +289,134 @@ def test_friction_brake_with_an_axle_torque_and_bad_limit():
     bad = wheelset_in_bogie(brake=lambda t: -1.0)
     with pytest.raises(ParameterError, match=r"brake\.limit"):
         bad.system.rhs(0.0, bad.initial_state(SPEED))
+
+
+# --- models other than the reference case --------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def two_wheelsets():
+    from raildyn.railway.vehicles.two_wheelsets import two_wheelsets_in_bogie
+
+    compiled = two_wheelsets_in_bogie(constant_speed=25.0)
+    generic = two_wheelsets_in_bogie(constant_speed=25.0, compiled=False)
+    generic.static_pose = compiled.static_state()
+    for model in (compiled, generic):
+        _tight(model)
+    return compiled, generic
+
+
+def _shifted(model, y, lateral_speed):
+    """``y`` with lateral velocities of opposite sign on the two wheelsets (consistent)."""
+    from raildyn.integrate.initial import consistent_velocities
+
+    system = model.system
+    q, s, qd, sd = (part.copy() for part in system.unpack(y))
+    held = []
+    for sign, name in ((1.0, "wheelset_1"), (-1.0, "wheelset_2")):
+        ws = model.coordinates(name)
+        qd[ws.start + 1] += sign * lateral_speed
+        held.append(ws.start + 1)
+    qd, sd = consistent_velocities(system, q, s, qd, sd, fixed=held)
+    return system.pack(q, s, qd, sd)
+
+
+def test_two_wheelsets_in_one_frame_equal_the_generic_path(two_wheelsets):
+    compiled, generic = two_wheelsets
+    assert isinstance(compiled.system.evaluator, CompiledSystem)
+    assert len(compiled.contacts) == 4
+    y = _shifted(compiled, compiled.initial_state(25.0), 0.05)
+    _compare(compiled, generic, y, t=0.2)
+    # the lateral velocities change the creep forces: a real comparison
+    free = compiled.system.evaluator.contact_outputs(0.2, compiled.initial_state(25.0))
+    moving = compiled.system.evaluator.contact_outputs(0.2, y)
+    assert np.max(np.abs(moving["fy"] - free["fy"])) > 100.0
+
+
+def test_two_wheelsets_carry_the_weight(two_wheelsets):
+    """At rest in static equilibrium the contact constraints carry the whole weight."""
+    compiled, _ = two_wheelsets
+    system = compiled.system
+    q, s = compiled.static_state()
+    y = system.pack(q, s, np.zeros(system.n_q), np.zeros(system.n_s))
+    qd, sd = np.zeros(system.n_q), np.zeros(system.n_s)
+    qdd, _, lam = system.solve(0.0, q, s, qd, sd)
+    assert np.max(np.abs(qdd)) < 1e-5  # equilibrium: no acceleration
+    # vertical force of the contacts on the wheelsets: -C_q^T lambda, z rows of both
+    jac = system.constraint_jacobian(q, s)
+    rows = np.concatenate([np.arange(*system.constraint_rows(c).indices(system.n_c))
+                           for c in compiled.contacts])  # fmt: skip
+    vertical = 0.0
+    for name in compiled.wheelsets:
+        z = compiled.coordinates(name).start + 2
+        vertical += -(jac[rows, z] @ lam[rows])
+    weight = sum(b.mass for n, b in compiled.bodies.items() if "rail" not in n) * 9.81
+    assert vertical == pytest.approx(weight, rel=1e-6)
+    outputs = system.evaluator.contact_outputs(0.0, y)
+    # symmetric pose: the four wheels share the load
+    np.testing.assert_allclose(outputs["normal_force"], outputs["normal_force"][0], rtol=1e-9)
+
+
+def test_two_wheelsets_short_run_follows_the_generic_trajectory(two_wheelsets):
+    from raildyn.integrate.solver import simulate
+
+    compiled, generic = two_wheelsets
+    y0 = _shifted(compiled, compiled.initial_state(25.0), 0.05)
+    runs = [
+        simulate(model.system, y0, 0.02, rtol=1e-8, atol=1e-10, output_interval=0.01)
+        for model in (compiled, generic)
+    ]
+    assert runs[0].steps == runs[1].steps
+    # Per evaluation the paths agree to ~1e-14 relative; the adaptive steps they take
+    # then differ in the last digits, so the trajectories agree to the integration
+    # tolerance (rtol 1e-8, atol 1e-10), which is what is required here.
+    difference = np.abs(runs[0].y - runs[1].y)
+    assert np.all(difference <= 1e-8 * np.abs(runs[1].y) + 1e-10)
+    ws = compiled.coordinates("wheelset_1")
+    assert np.ptp(runs[1].y[:, ws.start + 1]) > 1e-4  # the wheelsets do move
+
+
+def test_an_added_force_rebuilds_the_compiled_evaluator():
+    """Adding an element never silently detaches the compiled path (it is rebuilt)."""
+    from raildyn.multibody.forces import PointForce
+
+    compiled = _tight(wheelset_in_bogie(constant_speed=SPEED))
+    generic = _tight(compiled.rebuild(compiled=False))
+    push = lambda t: [0.0, 2000.0 * t, 0.0]  # noqa: E731
+    for model in (compiled, generic):
+        ws = model.bodies["wheelset"]
+        model.system.add_force(PointForce(ws, [0.0, 0.0, 0.1], push, name="push"))
+    y = compiled.initial_state(SPEED)
+    rates, _ = _compare(compiled, generic, y, t=0.5)
+    assert isinstance(compiled.system.evaluator, CompiledSystem)
+    assert len(compiled.system.evaluator.loads_elements) == 1
+    # the push changes the lateral acceleration of the wheelset: the force is applied
+    plain = _tight(wheelset_in_bogie(constant_speed=SPEED)).system.rhs(0.5, y)
+    lateral = compiled.system.n_qs + compiled.coordinates("wheelset").start + 1
+    assert rates[lateral] - plain[lateral] == pytest.approx(
+        1000.0 / compiled.parameters.wheelset.mass, rel=0.2
+    )
+
+
+def test_an_element_without_a_kernel_warns_and_runs_the_python_path():
+    from raildyn.multibody.forces import ForceElement
+    from raildyn.railway.engine import SlowPathWarning
+
+    class Drag(ForceElement):
+        kernel_code = None
+
+        def __init__(self, body):
+            self.bodies = (body,)
+            self.name = "drag"
+
+        def generalized_forces(self, q, qd, t):
+            out = np.zeros(7)
+            out[0] = -10.0 * qd[0]
+            return out
+
+    model = wheelset_in_bogie(constant_speed=SPEED)
+    y = model.initial_state(SPEED)
+    with pytest.warns(SlowPathWarning, match="force 'drag' \\(Drag\\)"):
+        model.system.add_force(Drag(model.bodies["bogie_frame"]))
+        model.system.rhs(0.0, y)
+    assert model.system.evaluator is None

@@ -1,0 +1,813 @@
+"""The compiled engine: one evaluator for every system built from the library's elements.
+
+A :class:`raildyn.multibody.system.MultibodySystem` describes its model by objects
+(bodies, constraints, force elements, state forces). The engine packs every element
+type into arrays once (:class:`CompiledSystem`) and evaluates the equations of motion
+in one numba call per right-hand side, for any number of bodies and wheel/rail contacts:
+
+1. the built-in elements (Euler-parameter norms, ground fixings, rotation locks,
+   spherical joints, prescribed velocities, gravity, linear spring-dampers) by
+   :func:`raildyn.multibody.assembly.assemble_builtin`;
+2. each wheel/rail contact's five equations (``C, C_q, C_s, Q_d``) by
+   :func:`raildyn.railway.wheel_rail.contact_constraint_kernel`, scattered into the
+   augmented matrix ``[[M, 0, C_q^T], [0, 0, C_s^T], [C_q, C_s, 0]]`` (Shabana, Zaazaa
+   & Sugiyama, *Railroad Vehicle Dynamics*, 2008, sec. 5.4);
+3. the time-dependent loads (axle torques, friction brakes, point forces): their
+   values at ``t`` come from the user's Python functions, their generalised forces
+   from :func:`loads_into` (``Q_theta = 2 G^T M``, Shabana, *Computational Dynamics*,
+   eq. 7.97);
+4. the creep forces of every contact with their normal force at a fixed point.
+
+The creep forces' dependence on the normal forces (multipliers of the contact
+constraints) is resolved without repeated linear solves. For a fixed state the creep
+forces' generalised force is linear in the ``3 n`` numbers ``f = [Fx, Fy, Mz]`` of the
+``n`` contacts, ``Q_c = B f``; the augmented matrix does not depend on them, so one
+solve with ``1 + 3 n`` right sides ``[b, B]`` gives ``x(f) = x_0 + X f`` exactly, the
+normal forces ``N = N_0 + S f`` are affine in ``f``, and the fixed point
+``N = N_0 + S f(N)`` (Hertz, then the creep model) runs on ``n`` numbers. Bodies held
+only by their own constraints (the rails, fixed to ground) are eliminated before the
+solve (:func:`raildyn.multibody.linear_solve.condensed_solve`).
+
+An element type without a kernel cannot be compiled: :func:`compile_system` names it
+and the system keeps the Python object path with a :class:`SlowPathWarning`, never a
+silent slow-down. The Python path of :class:`MultibodySystem` stays the reference
+implementation; ``tests/unit/railway/test_engine.py`` holds both equal.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numba
+import numpy as np
+
+from raildyn.contact.creep.compiled import (
+    MINIMUM_SPEED,
+    N_PARAMETERS,
+    creep_forces_kernel,
+    creep_parameters,
+)
+from raildyn.contact.creepage import creepage_kernel
+from raildyn.contact.normal import hertz_coefficients_kernel
+from raildyn.errors import ConstraintError, ContactError, ParameterError
+from raildyn.multibody import kernels as mbk
+from raildyn.multibody.assembly import assemble_builtin
+from raildyn.multibody.constraints import FixedToGround
+from raildyn.multibody.forces import AxisTorque, FrictionBrake, PointForce
+from raildyn.multibody.linear_solve import condensed_solve, min_norm_correction
+from raildyn.railway.contact_forces import WheelRailCreepForces
+from raildyn.railway.wheel_rail import (
+    OK,
+    WheelRailConstraint,
+    contact_constraint_kernel,
+    contact_kinematics_kernel,
+)
+
+NON_CONVEX = 100
+"""Status: a contact's Hertz curvature sum ``A`` or ``B`` is not positive."""
+SINGULAR = 200
+"""Status: the augmented matrix is singular or the accelerations are not finite."""
+NOT_CONVERGED = 300
+"""Status: the fixed point on the normal forces did not converge."""
+
+CONTACT_FIELDS = ("normal_force", "a", "b", "xi_x", "xi_y", "spin", "v_ref", "fx", "fy", "mz")
+"""Columns of the per-contact output rows (SI units; forces on the wheel)."""
+
+NO_CREEP = -1
+"""Creep row index of a contact without creep forces."""
+
+# Columns of the contact index table: bodies (rail < 0: ground), first surface parameter,
+# first constraint row, creep row, then [start, stop) of the wheel's breaks and
+# coefficient columns, the rail's, and the rail's irregularity rows in the packed arrays.
+C_WHEEL, C_RAIL, C_SURFACE, C_ROW, C_CREEP = range(5)
+C_WB, C_WC, C_RB, C_RC, C_IRR = 5, 7, 9, 11, 13
+N_CONTACT_INDEX = 15
+# Columns of the contact number table: r0, tape-circle offset, sigma, ground rail q (7).
+N_R0, N_OFFSET, N_SIGMA, N_GROUND = 0, 1, 2, 3
+# Load types and columns.
+AXIS_TORQUE, BRAKE, POINT_FORCE = 0, 1, 2
+L_KIND, L_BODY, L_REACTION = 0, 1, 2
+N_KINEMATICS = 29
+"""Length of a contact's kinematics row (see :func:`contact_kinematics`)."""
+
+
+class SlowPathWarning(UserWarning):
+    """A system runs through the Python object path because an element has no kernel."""
+
+
+# --------------------------------------------------------------------------- kernels
+@numba.njit(cache=True, inline="always")
+def _body(q, b, ground):
+    """The 7 coordinates of body ``b`` (``b < 0``: the ground placement ``ground``)."""
+    if b < 0:
+        return ground
+    return q[7 * b : 7 * b + 7]
+
+
+@numba.njit(cache=True)
+def loads_into(q, qd, index, parameters, values, rhs):
+    """Generalised forces of the time-dependent loads into ``rhs``.
+
+    Row ``k``: ``index[k] = [kind, body, reaction]`` (reaction ``< 0``: ground),
+    ``parameters[k]`` the body-fixed axis (3) and ``omega_0`` (rad/s) of a brake or the
+    body point (3) of a point force, ``values[k]`` the values at ``t``: the torque
+    ``T`` (N m) of an axle torque, the limit ``T_max`` (N m) of a friction brake
+    (torque ``-T_max tanh(omega_rel / omega_0)``, :class:`raildyn.multibody.forces.
+    FrictionBrake`), or the force (3, N) and moment (3, N m) of a point force.
+    """
+    for k in range(index.shape[0]):
+        kind, i, j = index[k, L_KIND], index[k, L_BODY], index[k, L_REACTION]
+        p = parameters[k]
+        v = values[k]
+        oi = 7 * i
+        theta = q[oi + 3 : oi + 7]
+        if kind == POINT_FORCE:
+            rhs[oi : oi + 7] += mbk.point_force_generalized(theta, p[0:3].copy(), v[0:3].copy())
+            rhs[oi + 3 : oi + 7] += mbk.moment_generalized(theta, v[3:6].copy())
+            continue
+        direction = mbk.rotate(theta, p[0:3].copy())
+        torque = v[0]
+        if kind == BRAKE:
+            if torque == 0.0:
+                continue
+            omega = 2.0 * mbk.mv(mbk.g_mat(theta), qd[oi + 3 : oi + 7])
+            if j >= 0:
+                oj = 7 * j
+                omega -= 2.0 * mbk.mv(mbk.g_mat(q[oj + 3 : oj + 7]), qd[oj + 3 : oj + 7])
+            torque = -torque * math.tanh(mbk.dot(omega, direction) / p[3])
+        moment = torque * direction
+        rhs[oi + 3 : oi + 7] += mbk.moment_generalized(theta, moment)
+        if j >= 0:
+            oj = 7 * j
+            rhs[oj + 3 : oj + 7] += mbk.moment_generalized(q[oj + 3 : oj + 7], -moment)
+
+
+@numba.njit(cache=True)
+def assemble_system(t, q, s, qd, sd, builtin, contacts, loads, load_values, sizes, aug, rhs,
+                    residual, time_derivative):  # fmt: skip
+    """Fill ``aug``, ``rhs`` (without creep forces), ``C`` and ``C_t``; return a status.
+
+    ``builtin`` are the system's built-in element tables, ``contacts`` the contact
+    tables of :class:`CompiledSystem`, ``loads`` the load tables with ``load_values``
+    at ``t``, ``sizes = [n_q, n_s, n_c]``. Status ``OK``, or the contact kernel's
+    status plus ``10 * (k + 1)`` for contact ``k`` (the profile left).
+    """
+    masses, inertias, con_codes, con_bi, con_bj, con_params, con_rows = builtin[0:7]
+    frc_codes, frc_bi, frc_bj, frc_params = builtin[7:11]
+    index, numbers, breaks, coefficients, irregularities = contacts
+    n_q, n_s = sizes[0], sizes[1]
+    n_qs = n_q + n_s
+    assemble_builtin(
+        q, qd, t, masses, inertias, con_codes, con_bi, con_bj, con_params, con_rows,
+        frc_codes, frc_bi, frc_bj, frc_params, n_qs, aug, rhs, residual, time_derivative,
+    )  # fmt: skip
+    rhs[n_q:n_qs] = 0.0
+    zero7 = np.zeros(7)
+    c = np.empty(5)
+    cq_w = np.empty((5, 7))
+    cq_r = np.empty((5, 7))
+    cs = np.empty((5, 4))
+    qdd = np.empty(5)
+    for k in range(index.shape[0]):
+        row = index[k]
+        w, r, s0, r0 = row[C_WHEEL], row[C_RAIL], row[C_SURFACE], row[C_ROW]
+        ground = numbers[k, N_GROUND : N_GROUND + 7].copy()
+        status = contact_constraint_kernel(
+            q[7 * w : 7 * w + 7], _body(q, r, ground), s[s0 : s0 + 4],
+            qd[7 * w : 7 * w + 7], _body(qd, r, zero7), sd[s0 : s0 + 4],
+            breaks[row[C_WB] : row[C_WB + 1]], coefficients[:, row[C_WC] : row[C_WC + 1]],
+            numbers[k, N_R0], numbers[k, N_OFFSET], numbers[k, N_SIGMA],
+            breaks[row[C_RB] : row[C_RB + 1]], coefficients[:, row[C_RC] : row[C_RC + 1]],
+            irregularities[row[C_IRR] : row[C_IRR + 1]], c, cq_w, cq_r, cs, qdd,
+        )  # fmt: skip
+        if status != OK:
+            return status + 10 * (k + 1)
+        for a in range(5):
+            eq = r0 + a
+            g = n_qs + eq
+            residual[eq] = c[a]
+            time_derivative[eq] = 0.0
+            rhs[g] = qdd[a]
+            for col in range(7):
+                aug[g, 7 * w + col] = cq_w[a, col]
+                aug[7 * w + col, g] = cq_w[a, col]
+                if r >= 0:
+                    aug[g, 7 * r + col] = cq_r[a, col]
+                    aug[7 * r + col, g] = cq_r[a, col]
+            for col in range(4):
+                sc = n_q + s0 + col
+                aug[g, sc] = cs[a, col]
+                aug[sc, g] = cs[a, col]
+    loads_into(q, qd, loads[0], loads[1], load_values, rhs)
+    return OK
+
+
+@numba.njit(cache=True)
+def _unit_force_columns(q, k, row, kin, wheel, rail, right_sides):
+    """Generalised forces of unit ``Fx t1``, ``Fy t2`` and ``Mz n`` of contact ``k``.
+
+    Columns ``1 + 3 k + (0, 1, 2)`` of ``right_sides``: the force on the wheel at its
+    material point and the opposite on the rail (Shabana eqs. 7.144 and 7.97).
+    """
+    theta_w = q[7 * wheel + 3 : 7 * wheel + 7]
+    for j in range(2):
+        direction = kin[0:3] if j == 0 else kin[3:6]
+        col = 1 + 3 * k + j
+        right_sides[7 * wheel : 7 * wheel + 7, col] += mbk.point_force_generalized(
+            theta_w, kin[9:12], direction
+        )
+        if rail >= 0:
+            theta_r = q[7 * rail + 3 : 7 * rail + 7]
+            right_sides[7 * rail : 7 * rail + 7, col] += mbk.point_force_generalized(
+                theta_r, kin[12:15], -direction
+            )
+    col = 3 + 3 * k
+    right_sides[7 * wheel + 3 : 7 * wheel + 7, col] += mbk.moment_generalized(theta_w, kin[6:9])
+    if rail >= 0:
+        theta_r = q[7 * rail + 3 : 7 * rail + 7]
+        right_sides[7 * rail + 3 : 7 * rail + 7, col] += mbk.moment_generalized(theta_r, -kin[6:9])
+
+
+@numba.njit(cache=True)
+def contact_states(q, s, qd, sd, contacts, creep, kin, creepages, hertz):
+    """Kinematics, creepages and Hertz coefficients of every contact; a status.
+
+    Rows of ``kin`` (n, 29) as :func:`raildyn.railway.wheel_rail.contact_kinematics_kernel`,
+    ``creepages`` (n, 4) ``[xi_x, xi_y, spin, v_ref]``, ``hertz`` (n, 2) ``[m, n]``.
+    Status ``NON_CONVEX + k`` if contact ``k``'s curvature sums are not both positive.
+    """
+    index, numbers, breaks, coefficients, irregularities = contacts
+    zero7 = np.zeros(7)
+    for k in range(index.shape[0]):
+        row = index[k]
+        w, r, s0 = row[C_WHEEL], row[C_RAIL], row[C_SURFACE]
+        ground = numbers[k, N_GROUND : N_GROUND + 7].copy()
+        contact_kinematics_kernel(
+            q[7 * w : 7 * w + 7], qd[7 * w : 7 * w + 7], _body(q, r, ground),
+            _body(qd, r, zero7), s[s0 : s0 + 4],
+            breaks[row[C_WB] : row[C_WB + 1]], coefficients[:, row[C_WC] : row[C_WC + 1]],
+            numbers[k, N_R0], numbers[k, N_OFFSET], numbers[k, N_SIGMA],
+            breaks[row[C_RB] : row[C_RB + 1]], coefficients[:, row[C_RC] : row[C_RC + 1]],
+            irregularities[row[C_IRR] : row[C_IRR + 1]], kin[k],
+        )  # fmt: skip
+        kk = kin[k]
+        # The contact point slides along the rail at x_dot: only its t1 part enters V_ref.
+        contact_velocity = sd[s0 + 2] * kk[0:3]
+        minimum_speed = 0.0 if row[C_CREEP] < 0 else creep[row[C_CREEP], MINIMUM_SPEED]
+        xi_x, xi_y, spin, v_ref = creepage_kernel(
+            kk[0:3], kk[3:6], kk[6:9], kk[15:18], kk[21:24], kk[18:21], kk[24:27],
+            contact_velocity, max(minimum_speed, 1e-300),
+        )  # fmt: skip
+        creepages[k, 0], creepages[k, 1], creepages[k, 2], creepages[k, 3] = xi_x, xi_y, spin, v_ref
+        if row[C_CREEP] >= 0:
+            if not (kk[27] > 0.0 and kk[28] > 0.0):
+                return NON_CONVEX + k
+            m, n, _, _ = hertz_coefficients_kernel(kk[27], kk[28])
+            hertz[k, 0], hertz[k, 1] = m, n
+    return OK
+
+
+@numba.njit(cache=True)
+def _creep_forces(normal, kin, creepages, hertz, index, creep, forces, axes):
+    """``forces`` (3 n) of the contacts at the normal forces ``normal``; ``axes`` (n, 2)."""
+    for k in range(normal.size):
+        cr = index[k, C_CREEP]
+        if cr < 0:
+            forces[3 * k], forces[3 * k + 1], forces[3 * k + 2] = 0.0, 0.0, 0.0
+            axes[k, 0], axes[k, 1] = 0.0, 0.0
+            continue
+        a, b, fx, fy, mz = creep_forces_kernel(
+            normal[k], kin[k, 27], kin[k, 28], hertz[k, 0], hertz[k, 1], creepages[k, 0],
+            creepages[k, 1], creepages[k, 2], creepages[k, 3], creep[cr],
+        )  # fmt: skip
+        forces[3 * k], forces[3 * k + 1], forces[3 * k + 2] = fx, fy, mz
+        axes[k, 0], axes[k, 1] = a, b
+
+
+@numba.njit(cache=True)
+def solve_system(t, y, builtin, contacts, creep, loads, load_values, condensation, sizes,
+                 control, aug, rhs, residual, time_derivative, out_x, out_contacts):  # fmt: skip
+    """Accelerations and multipliers with every contact's creep forces at their fixed point.
+
+    Writes ``out_x = [q_dd, s_dd, lambda]`` (n_aug,) and ``out_contacts`` (n, 10)
+    (:data:`CONTACT_FIELDS`); ``control = [tolerance, max_iterations]`` of the fixed
+    point on the normal forces. Returns ``(status, iterations)``.
+    """
+    n_q, n_s, n_c = sizes[0], sizes[1], sizes[2]
+    n_qs = n_q + n_s
+    n_aug = n_qs + n_c
+    q = y[0:n_q]
+    s = y[n_q:n_qs]
+    qd = y[n_qs : n_qs + n_q]
+    sd = y[n_qs + n_q :]
+    status = assemble_system(
+        t, q, s, qd, sd, builtin, contacts, loads, load_values, sizes, aug, rhs, residual,
+        time_derivative,
+    )  # fmt: skip
+    if status != OK:
+        return status, 0
+    index = contacts[0]
+    n = index.shape[0]
+    kin = np.empty((n, N_KINEMATICS))
+    creepages = np.empty((n, 4))
+    hertz = np.zeros((n, 2))
+    status = contact_states(q, s, qd, sd, contacts, creep, kin, creepages, hertz)
+    if status != OK:
+        return status, 0
+    right_sides = np.zeros((n_aug, 1 + 3 * n))
+    right_sides[:, 0] = rhs
+    for k in range(n):
+        if index[k, C_CREEP] >= 0:
+            _unit_force_columns(q, k, index[k], kin[k], index[k, C_WHEEL], index[k, C_RAIL],
+                                right_sides)  # fmt: skip
+    solution = condensed_solve(aug, right_sides, condensation)
+    # N_k = -lambda_k[0:3] . n_k = base[k] + sens[k] . f
+    base = np.zeros(n)
+    sens = np.zeros((n, 3 * n))
+    for k in range(n):
+        for a in range(3):
+            r = n_qs + index[k, C_ROW] + a
+            nk = kin[k, 6 + a]
+            base[k] -= solution[r, 0] * nk
+            for j in range(3 * n):
+                sens[k, j] -= solution[r, 1 + j] * nk
+    forces = np.zeros(3 * n)
+    axes = np.zeros((n, 2))
+    normal = base.copy()
+    iterations = 0
+    converged = False
+    while iterations < int(control[1]):
+        iterations += 1
+        _creep_forces(normal, kin, creepages, hertz, index, creep, forces, axes)
+        change = 0.0
+        scale = 1e-300
+        for k in range(n):
+            mapped = base[k]
+            for j in range(3 * n):
+                mapped += sens[k, j] * forces[j]
+            change = max(change, abs(mapped - normal[k]))
+            scale = max(scale, abs(mapped))
+            normal[k] = mapped
+        if change <= control[0] * scale:
+            converged = True
+            break
+    if not converged:
+        return NOT_CONVERGED, iterations
+    # The forces of the last evaluation belong to the normal forces before the update;
+    # evaluate them again at the converged normal forces so that x and the outputs agree.
+    _creep_forces(normal, kin, creepages, hertz, index, creep, forces, axes)
+    for r in range(n_aug):
+        value = solution[r, 0]
+        for j in range(3 * n):
+            value += solution[r, 1 + j] * forces[j]
+        if not math.isfinite(value):
+            return SINGULAR, iterations
+        out_x[r] = value
+    for k in range(n):
+        normal_k = 0.0
+        for a in range(3):
+            normal_k -= out_x[n_qs + index[k, C_ROW] + a] * kin[k, 6 + a]
+        out_contacts[k, 0] = normal_k
+        out_contacts[k, 1], out_contacts[k, 2] = axes[k, 0], axes[k, 1]
+        for j in range(4):
+            out_contacts[k, 3 + j] = creepages[k, j]
+        for j in range(3):
+            out_contacts[k, 7 + j] = forces[3 * k + j]
+    return OK, iterations
+
+
+@numba.njit(cache=True)
+def rhs_system(t, y, builtin, contacts, creep, loads, load_values, condensation, sizes, control,
+               aug, rhs, residual, time_derivative, out_x, out_contacts, out_dydt):  # fmt: skip
+    """``dy/dt = [q_dot, s_dot, q_dd, s_dd]`` into ``out_dydt``; ``(status, iterations)``."""
+    status, iterations = solve_system(
+        t, y, builtin, contacts, creep, loads, load_values, condensation, sizes, control, aug,
+        rhs, residual, time_derivative, out_x, out_contacts,
+    )  # fmt: skip
+    if status != OK:
+        return status, iterations
+    n_qs = sizes[0] + sizes[1]
+    out_dydt[0:n_qs] = y[n_qs:]
+    out_dydt[n_qs:] = out_x[0:n_qs]
+    return OK, iterations
+
+
+@numba.njit(cache=True)
+def _velocity_violation(aug, time_derivative, v, n_qs, n_c, rates):
+    worst = 0.0
+    for r in range(n_c):
+        rate = time_derivative[r]
+        for c in range(n_qs):
+            rate += aug[n_qs + r, c] * v[c]
+        rates[r] = rate
+        worst = max(worst, abs(rate))
+    return worst
+
+
+@numba.njit(cache=True)
+def stabilise_system(t, y, builtin, contacts, loads, load_values, sizes, aug, rhs, residual,
+                     time_derivative, tolerance, max_iterations, out_y):  # fmt: skip
+    """Violation of ``C = 0`` and ``C_dot = 0`` at ``y`` and, above ``tolerance``, projection.
+
+    The coordinate projection of :mod:`raildyn.integrate.projection` in compiled code:
+    Gauss-Newton with the minimum-norm step ``dz = -J^T (J J^T)^-1 C`` on ``z = [q, s]``
+    until ``max|C| <= tolerance``, then the minimum-norm velocity correction to
+    ``J z_dot + C_t = 0`` (Hairer & Wanner, *Solving ODEs II*, sec. VII.2). Returns
+    ``(status, max|C|, max|C_dot|, newton_iterations)`` of the state *before* the
+    projection; ``out_y`` is the (projected) state.
+    """
+    n_q, n_s, n_c = sizes[0], sizes[1], sizes[2]
+    n_qs = n_q + n_s
+    out_y[:] = y
+    z = out_y[0:n_qs]
+    v = out_y[n_qs:]
+    correction = np.empty(n_qs)
+    rates = np.empty(n_c)
+    position, velocity = 0.0, 0.0
+    iterations = 0
+    for iterations in range(max_iterations + 1):
+        status = assemble_system(
+            t, z[0:n_q], z[n_q:n_qs], v[0:n_q], v[n_q:], builtin, contacts, loads, load_values,
+            sizes, aug, rhs, residual, time_derivative,
+        )  # fmt: skip
+        if status != OK:
+            return status, position, velocity, iterations
+        norm = 0.0
+        for r in range(n_c):
+            norm = max(norm, abs(residual[r]))
+        if iterations == 0:
+            position = norm
+            velocity = _velocity_violation(aug, time_derivative, v, n_qs, n_c, rates)
+            if position <= tolerance and velocity <= tolerance:
+                return OK, position, velocity, 0
+        if not math.isfinite(norm):
+            return SINGULAR, position, velocity, iterations
+        if norm <= tolerance:
+            break
+        if iterations == max_iterations:
+            return NOT_CONVERGED, position, velocity, iterations
+        if not min_norm_correction(aug, n_qs, n_c, residual, correction):
+            return SINGULAR, position, velocity, iterations
+        for c in range(n_qs):
+            z[c] -= correction[c]
+    # velocities, with J and C_t at the projected positions (the last assembly)
+    _velocity_violation(aug, time_derivative, v, n_qs, n_c, rates)
+    if not min_norm_correction(aug, n_qs, n_c, rates, correction):
+        return SINGULAR, position, velocity, iterations
+    for c in range(n_qs):
+        v[c] -= correction[c]
+    return OK, position, velocity, iterations
+
+
+# --------------------------------------------------------------------------- packing
+def _pack_profiles(contacts):
+    """Packed breaks, coefficient columns and irregularity rows of all contacts.
+
+    Returns ``(breaks, coefficients (6, m), irregularities (k, 4), spans)`` with
+    ``spans[k]`` the ``[start, stop)`` pairs of contact ``k``'s wheel breaks, wheel
+    coefficients, rail breaks, rail coefficients and irregularity rows.
+    """
+    breaks, coefficients, irregularities, spans = [np.zeros(0)], [np.zeros((6, 0))], [], []
+    nb = nc = ni = 0
+    for constraint in contacts:
+        contact = constraint.contact
+        span = []
+        for b, c in (
+            (contact._wheel_breaks, contact._wheel_coefficients),
+            (contact._rail_breaks, contact._rail_coefficients),
+        ):
+            breaks.append(b)
+            coefficients.append(c)
+            span += [nb, nb + b.size, nc, nc + c.shape[1]]
+            nb += b.size
+            nc += c.shape[1]
+        irregularity = contact._irregularity.reshape(-1, 4)
+        irregularities.append(irregularity)
+        span += [ni, ni + irregularity.shape[0]]
+        ni += irregularity.shape[0]
+        spans.append(span)
+    return (
+        np.ascontiguousarray(np.concatenate(breaks)),
+        np.ascontiguousarray(np.concatenate(coefficients, axis=1)),
+        np.ascontiguousarray(np.concatenate([np.zeros((0, 4)), *irregularities]).reshape(-1, 4)),
+        spans,
+    )
+
+
+def _ground_condensation(system):
+    """Index sets of :func:`condensed_solve` for the bodies held only by their own constraints.
+
+    A body qualifies when the constraints on it alone (its norm and a ground fixing)
+    have exactly 7 equations: its accelerations follow from them, its multipliers from
+    its own rows. Other constraints (the contacts) may involve it.
+    """
+    n_qs = system.n_qs
+    coords, rows = [], []
+    for k, body in enumerate(system.bodies):
+        own = [c for c in system.constraints if len(c.bodies) == 1 and c.bodies[0] is body]
+        own_rows = [r for c in own for r in range(*system.constraint_rows(c).indices(system.n_c))]
+        if len(own_rows) == 7 and any(isinstance(c, FixedToGround) for c in own):
+            coords.extend(range(7 * k, 7 * k + 7))
+            rows.extend(n_qs + r for r in own_rows)
+    eliminated = set(coords) | set(rows)
+    kept = [i for i in range(system.n_aug) if i not in eliminated]
+    return tuple(np.array(v, dtype=np.int64) for v in (kept, coords, rows))
+
+
+def unsupported_elements(system) -> list[str]:
+    """Names and types of the system's elements that have no compiled kernel."""
+    system._ready()
+    names = [
+        f"constraint {c.name!r} ({type(c).__name__})"
+        for c in system._python_constraints
+        if not isinstance(c, WheelRailConstraint)
+    ]
+    names += [
+        f"force {f.name!r} ({type(f).__name__})"
+        for f in system._python_forces
+        if not isinstance(f, AxisTorque | FrictionBrake | PointForce)
+    ]
+    for function, _ in system.state_forces:
+        if not isinstance(function, WheelRailCreepForces):
+            names.append(f"state force {function!r}")
+        elif _creep_row(function) is None:
+            names.append(
+                f"creep forces of {[c.name for c in function.contacts]} "
+                f"(creep model {type(function.creep_model).__name__} has no compiled form)"
+            )
+    return names
+
+
+def _creep_row(creep_forces: WheelRailCreepForces):
+    return creep_parameters(
+        creep_forces.creep_model,
+        creep_forces.friction,
+        creep_forces.material,
+        creep_forces.minimum_speed,
+    )
+
+
+def compile_system(system, *, tolerance: float = 1e-12, max_iterations: int = 50):
+    """Attach a :class:`CompiledSystem` to ``system``, now and after every change.
+
+    The system rebuilds the evaluator whenever an element is added
+    (:meth:`MultibodySystem.use_engine`). If an element has no compiled kernel, the
+    system keeps the Python object path and a :class:`SlowPathWarning` names the
+    elements. Returns the evaluator, or ``None`` on the Python path.
+    """
+
+    def build(target):
+        missing = unsupported_elements(target)
+        if missing:
+            warnings.warn(
+                "no compiled kernel for " + "; ".join(missing) + ": this system runs through "
+                "the Python object path (about 30 times slower)",
+                SlowPathWarning,
+                stacklevel=4,
+            )
+            return None
+        return CompiledSystem(target, tolerance=tolerance, max_iterations=max_iterations)
+
+    system.use_engine(build)
+    return system.evaluator
+
+
+class CompiledSystem:
+    """Compiled evaluator of a :class:`~raildyn.multibody.system.MultibodySystem`.
+
+    Built by :func:`compile_system` (which checks that every element has a kernel).
+    The system sends :meth:`~MultibodySystem.rhs`, :meth:`~MultibodySystem.solve` and
+    :meth:`~MultibodySystem.assemble` here (fixed-point coupling, no Baumgarte; otherwise
+    the generic path runs).
+
+    Parameters
+    ----------
+    system
+        The finalised system.
+    tolerance, max_iterations
+        Relative change of the normal forces at which the fixed point stops (-), and
+        the iteration limit.
+    """
+
+    def __init__(self, system, tolerance: float = 1e-12, max_iterations: int = 50):
+        system._ready()
+        self.system = system
+        self.contacts = tuple(c for c in system._python_constraints)
+        self._creep_forces = [f for f, _ in system.state_forces]
+        self.builtin = tuple(
+            np.ascontiguousarray(a)
+            for a in (
+                system._masses, system._inertias, system._con_codes, system._con_bi,
+                system._con_bj, system._con_params, system._con_rows, system._frc_codes,
+                system._frc_bi, system._frc_bj, system._frc_params,
+            )
+        )  # fmt: skip
+        self._pack_contacts()
+        self._pack_loads()
+        self.condensation = _ground_condensation(system)
+        self.sizes = np.array([system.n_q, system.n_s, system.n_c], dtype=np.int64)
+        self.control = np.array([0.0, 0.0])
+        self.tolerance = tolerance
+        self.max_iterations = max_iterations
+        self.x = np.zeros(system.n_aug)
+        self.contact_values = np.zeros((len(self.contacts), len(CONTACT_FIELDS)))
+        self.iterations = [0, 0]  # [solves, fixed-point iterations]
+        self._dydt = np.zeros(2 * system.n_qs)
+
+    # -- packing ----------------------------------------------------------------------
+    def _pack_contacts(self):
+        system = self.system
+        creep_rows, creep_of = [], {}
+        for forces in self._creep_forces:
+            creep_rows.append(_creep_row(forces))
+            for contact in forces.contacts:
+                creep_of[id(contact)] = len(creep_rows) - 1
+        self.creep = np.ascontiguousarray(np.array(creep_rows).reshape(-1, N_PARAMETERS))
+        breaks, coefficients, irregularities, spans = _pack_profiles(self.contacts)
+        index = np.zeros((len(self.contacts), N_CONTACT_INDEX), dtype=np.int64)
+        numbers = np.zeros((len(self.contacts), N_GROUND + 7))
+        for k, constraint in enumerate(self.contacts):
+            wheel = constraint.contact.wheel
+            rail = constraint.bodies[1] if len(constraint.bodies) == 2 else None
+            index[k, C_WHEEL] = system.body_index(constraint.bodies[0])
+            index[k, C_RAIL] = -1 if rail is None else system.body_index(rail)
+            index[k, C_SURFACE] = system.surface_slice(constraint).start
+            index[k, C_ROW] = system.constraint_rows(constraint).start
+            index[k, C_CREEP] = creep_of.get(id(constraint), NO_CREEP)
+            index[k, C_WB:] = spans[k]
+            numbers[k, N_R0] = wheel.nominal_radius
+            numbers[k, N_OFFSET] = wheel.tape_circle_offset
+            numbers[k, N_SIGMA] = constraint.contact.sigma
+            numbers[k, N_GROUND:] = constraint._ground_rail
+        self.contact_tables = (index, numbers, breaks, coefficients, irregularities)
+
+    def _pack_loads(self):
+        system = self.system
+        self.loads_elements = list(system._python_forces)
+        index = np.zeros((len(self.loads_elements), 3), dtype=np.int64)
+        parameters = np.zeros((len(self.loads_elements), 4))
+        for k, load in enumerate(self.loads_elements):
+            index[k, L_BODY] = system.body_index(load.bodies[0])
+            index[k, L_REACTION] = (
+                system.body_index(load.bodies[1]) if len(load.bodies) == 2 else -1
+            )
+            if isinstance(load, PointForce):
+                index[k, L_KIND] = POINT_FORCE
+                parameters[k, 0:3] = load.point
+            else:
+                index[k, L_KIND] = BRAKE if isinstance(load, FrictionBrake) else AXIS_TORQUE
+                parameters[k, 0:3] = load.axis
+                if isinstance(load, FrictionBrake):
+                    parameters[k, 3] = load.regularisation_speed
+        self.loads = (index, parameters)
+        self._load_values = np.zeros((len(self.loads_elements), 6))
+
+    @property
+    def brakes(self) -> list[FrictionBrake]:
+        """The friction brakes among the loads."""
+        return [f for f in self.loads_elements if isinstance(f, FrictionBrake)]
+
+    @property
+    def tolerance(self) -> float:
+        """Relative change of the normal forces at which the fixed point stops (-)."""
+        return float(self.control[0])
+
+    @tolerance.setter
+    def tolerance(self, value: float):
+        value = float(value)
+        if not (math.isfinite(value) and value > 0.0):
+            raise ParameterError("evaluator.tolerance", value, "must be a number > 0")
+        self.control[0] = value
+
+    @property
+    def max_iterations(self) -> int:
+        """Iteration limit of the fixed point on the normal forces."""
+        return int(self.control[1])
+
+    @max_iterations.setter
+    def max_iterations(self, value: int):
+        if int(value) != value or value < 1:
+            raise ParameterError("evaluator.max_iterations", value, "must be an integer >= 1")
+        self.control[1] = int(value)
+
+    # -- evaluation -------------------------------------------------------------------
+    def load_values(self, t: float) -> np.ndarray:
+        """Values of the time-dependent loads at ``t`` (rows of :func:`loads_into`)."""
+        values = self._load_values
+        for k, load in enumerate(self.loads_elements):
+            if isinstance(load, PointForce):
+                force = load._force(t) if callable(load._force) else load._force
+                moment = load._moment(t) if callable(load._moment) else load._moment
+                values[k, 0:3] = force
+                values[k, 3:6] = 0.0 if moment is None else moment
+                if not np.all(np.isfinite(values[k])):
+                    raise ParameterError(f"{load.name}({t})", values[k], "must be finite")
+            elif isinstance(load, FrictionBrake):
+                values[k, 0] = load.limit_at(t)
+            else:
+                value = float(load.torque(t))
+                if not math.isfinite(value):
+                    raise ParameterError(f"{load.name}.torque({t})", value, "must be finite")
+                values[k, 0] = value
+        return values
+
+    def _raise(self, status, t, s):
+        if status == NOT_CONVERGED:
+            raise ConstraintError(
+                "fixed-point iteration on the creep forces' normal forces did not converge in "
+                f"{self.max_iterations} iterations at t = {t:.6g} s"
+            )
+        if status == SINGULAR:
+            raise ConstraintError(f"non-finite accelerations at t = {t:.6g} s")
+        if status >= NON_CONVEX:
+            contact = self.contacts[status - NON_CONVEX]
+            raise ContactError(
+                f"{contact.name}: non-convex contact at t = {t:.6g} s (Hertz needs both "
+                "curvature sums positive)"
+            )
+        k, code = divmod(status, 10)
+        if 1 <= k <= len(self.contacts):
+            contact = self.contacts[k - 1]
+            contact.contact._raise_outside(code, np.asarray(s)[self.system.surface_slice(contact)])
+        raise ContactError(f"compiled engine status {status} at t = {t:.6g} s")
+
+    def _arguments(self, t):
+        system = self.system
+        return (
+            self.builtin, self.contact_tables, self.creep, self.loads, self.load_values(t),
+            self.condensation, self.sizes, self.control, system._aug, system._rhs,
+            system._residual, system._time_derivative,
+        )  # fmt: skip
+
+    def assemble(self, t, q, s, qd, sd):
+        """Fill the system's augmented matrix and right side (no creep forces)."""
+        system = self.system
+        status = assemble_system(
+            float(t), np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(s, dtype=float),
+            np.ascontiguousarray(qd, dtype=float), np.ascontiguousarray(sd, dtype=float),
+            self.builtin, self.contact_tables, self.loads, self.load_values(t), self.sizes,
+            system._aug, system._rhs, system._residual, system._time_derivative,
+        )  # fmt: skip
+        if status != OK:
+            self._raise(status, t, s)
+        return system._aug, system._rhs
+
+    def _solve_state(self, t, y):
+        status, iterations = solve_system(
+            float(t), y, *self._arguments(t), self.x, self.contact_values
+        )
+        if status != OK:
+            self._raise(status, t, y[self.system.n_q : self.system.n_qs])
+        self.iterations[0] += 1
+        self.iterations[1] += iterations
+
+    def solve(self, t, q, s, qd, sd):
+        """``(q_dd, s_dd, lambda)`` (copies), as :meth:`MultibodySystem.solve`."""
+        system = self.system
+        y = np.concatenate((q, s, qd, sd)).astype(float)
+        self._solve_state(t, y)
+        x = self.x.copy()
+        return x[: system.n_q], x[system.n_q : system.n_qs], x[system.n_qs :]
+
+    def rhs(self, t, y) -> np.ndarray:
+        """``dy/dt`` (a new array), as :meth:`MultibodySystem.rhs`."""
+        y = np.ascontiguousarray(y, dtype=float)
+        status, iterations = rhs_system(
+            float(t), y, *self._arguments(t), self.x, self.contact_values, self._dydt
+        )
+        if status != OK:
+            self._raise(status, t, y[self.system.n_q : self.system.n_qs])
+        self.iterations[0] += 1
+        self.iterations[1] += iterations
+        return self._dydt.copy()
+
+    def stabilise(self, t, y, tolerance, max_iterations=20):
+        """``(y_projected, max|C|, max|C_dot|, projected)`` (see :func:`stabilise_system`);
+        ``y`` is returned unchanged (a copy) when both violations are within ``tolerance``."""
+        system = self.system
+        y = np.ascontiguousarray(y, dtype=float)
+        out = np.empty_like(y)
+        status, position, velocity, _ = stabilise_system(
+            float(t), y, self.builtin, self.contact_tables, self.loads, self.load_values(t),
+            self.sizes, system._aug, system._rhs, system._residual, system._time_derivative,
+            float(tolerance), int(max_iterations), out,
+        )  # fmt: skip
+        if status == NOT_CONVERGED:
+            raise ConstraintError(
+                f"position projection did not converge at t = {t:.6g} s after "
+                f"{max_iterations} Newton iterations (tolerance {tolerance:.3g})"
+            )
+        if status == SINGULAR:
+            raise ConstraintError(
+                f"projection: singular J J^T or non-finite state at t = {t:.6g} s"
+            )
+        if status != OK:
+            self._raise(status, t, y[system.n_q : system.n_qs])
+        projected = position > tolerance or velocity > tolerance
+        return out, position, velocity, projected
+
+    def contact_outputs(self, t, y) -> dict[str, np.ndarray]:
+        """``{field: (n_contacts,)}`` of :data:`CONTACT_FIELDS` at a state (SI units)."""
+        self._solve_state(t, np.ascontiguousarray(y, dtype=float))
+        return {name: self.contact_values[:, j].copy() for j, name in enumerate(CONTACT_FIELDS)}

@@ -41,3 +41,18 @@ def write_results(name: str, figures: dict) -> Path:
     os.replace(tmp, path)
     print(f"written {path}")
     return path
+
+
+def calibration_solve63_us(repeats: int = 2000) -> float:
+    """Microseconds of one dense 63 x 63 ``numpy.linalg.solve`` (one right side).
+
+    The machine calibration printed and written by every benchmark: the shared machines
+    vary several fold in speed from day to day, and figures divided by this one compare
+    across machines (63 is the size of the reference case's augmented system).
+    """
+    import numpy as np
+
+    rng = np.random.default_rng(63)
+    matrix = rng.standard_normal((63, 63)) + 63.0 * np.eye(63)
+    right = rng.standard_normal(63)
+    return 1e6 * per_call(lambda: np.linalg.solve(matrix, right), repeats)

@@ -6,7 +6,13 @@ Figures (printed and written to ``benchmarks/results/dynamics.json``):
   implementation) and compiled evaluator, on states of a running trajectory;
 * ``before``, ``before_25``: short runs (1 s) of the generic path (the state of the
   tree before the compiled evaluator), 15 and 25 m/s with the lateral bump;
-* ``reference_25``: the issue's target run, 25 m/s for 30 s (bump at x = 5 m);
+* ``calibration_solve63_us``: a dense 63 x 63 numpy solve, the machine calibration;
+* ``reference_25``: the target run, 25 m/s for 30 s (bump at x = 5 m), with
+  ``error_of_peak``, the largest error of the wheelset lateral displacement against a
+  tight run (DOP853, rtol 1e-10) as a fraction of its peak;
+* ``two_wheelsets``: two wheelsets in one bogie frame (four contacts,
+  :mod:`raildyn.railway.vehicles.two_wheelsets`), the same bump, 25 m/s, 30 s, with
+  the same figures;
 * ``straight_15``: 15 m/s for 10 s, no disturbance (must stay centred, < 1e-9 m);
 * ``run_15``: 15 m/s for 3 s with the bump, for comparison with the before-figures;
 * ``tolerances``: integrator and tolerance choices at 15 m/s with the bump (3 s)
@@ -16,13 +22,17 @@ Figures (printed and written to ``benchmarks/results/dynamics.json``):
   state and the largest step for which every ``h lambda`` lies in the explicit
   method's stability region.
 
-Run: ``python benchmarks/bench_dynamics.py [--quick]`` (``--quick`` shortens the runs).
+Run: ``python benchmarks/bench_dynamics.py [--quick] [--targets] [--method NAME]``
+(``--quick`` shortens the runs and writes nothing; ``--targets`` runs only the
+calibration, the RHS timing and the two target runs, keeping the other figures of the
+last ``dynamics.json``).
 Wall times are on a shared 2-core machine: treat them as +-20 %.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -31,7 +41,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _timing import write_results
+from _timing import RESULTS_DIR, calibration_solve63_us, write_results
 
 from raildyn.conventions import Side
 from raildyn.integrate.projection import constraint_violation
@@ -48,7 +58,16 @@ def model_at(speed, bump=True, compiled=True):
     return wheelset_in_bogie(constant_speed=speed, irregularities=irregularities, compiled=compiled)
 
 
-def run(model, speed, duration, method="DOP853", rtol=1e-6, atol=1e-8, output_interval=0.01):
+def run(
+    model,
+    speed,
+    duration,
+    method="DOP853",
+    rtol=1e-6,
+    atol=1e-8,
+    output_interval=0.01,
+    wheelset="wheelset",
+):
     """One simulation; returns the figures and the lateral displacement history."""
     y0 = model.initial_state(speed)
     start = time.perf_counter()
@@ -59,7 +78,7 @@ def run(model, speed, duration, method="DOP853", rtol=1e-6, atol=1e-8, output_in
     )  # fmt: skip
     wall = time.perf_counter() - start
     cpu = time.process_time() - cpu_start
-    ws, fr = model.coordinates("wheelset"), model.coordinates("bogie_frame")
+    ws, fr = model.coordinates(wheelset), model.coordinates("bogie_frame")
     lateral = result.y[:, ws.start + 1]
     output_violation = max(constraint_violation(model.system, y, t)[0] for t, y in
                            zip(result.t, result.y, strict=True))  # fmt: skip
@@ -74,6 +93,7 @@ def run(model, speed, duration, method="DOP853", rtol=1e-6, atol=1e-8, output_in
         "real_time_factor": float(result.t[-1]) / wall,
         "cpu_s": cpu,
         "real_time_factor_cpu": float(result.t[-1]) / cpu,
+        "cpu_real_time_factor": float(result.t[-1]) / cpu,
         "steps": result.steps,
         "rhs_evaluations": result.rhs_evaluations,
         "rhs_per_simulated_s": result.rhs_evaluations / float(result.t[-1]),
@@ -215,13 +235,28 @@ def tolerance_study(duration):
     return rows
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="shorter runs (smoke test)")
-    args = parser.parse_args(argv)
-    scale = 0.1 if args.quick else 1.0
-    figures = {}
+def two_wheelset_model(speed):
+    from raildyn.railway.vehicles.two_wheelsets import two_wheelsets_in_bogie
 
+    return two_wheelsets_in_bogie(
+        constant_speed=speed, irregularities={Side.RIGHT: BUMP, Side.LEFT: BUMP}
+    )
+
+
+def target_run(model, speed, duration, method, wheelset="wheelset"):
+    """A target run and its ``error_of_peak`` against DOP853 at rtol 1e-10, atol 1e-12."""
+    figures, t, lateral = run(model, speed, duration, method=method, wheelset=wheelset)
+    _, t_ref, lat_ref = run(model, speed, duration, rtol=1e-10, atol=1e-12, wheelset=wheelset)
+    peak = float(np.max(np.abs(lat_ref)))
+    figures["error_of_peak"] = float(np.max(np.abs(lateral - np.interp(t, t_ref, lat_ref)))) / peak
+    figures["reference_peak_m"] = peak
+    return figures
+
+
+def targets(figures, scale, method):
+    """Calibration, RHS timing and the two target runs of the engine issue."""
+    figures["calibration_solve63_us"] = calibration_solve63_us()
+    print(f"calibration: dense 63 x 63 numpy solve {figures['calibration_solve63_us']:.1f} us")
     print("right-hand side, 15 m/s, states of a running trajectory:")
     figures["rhs"] = rhs_timing()
     r = figures["rhs"]
@@ -231,6 +266,34 @@ def main(argv=None):
         f"{r['compiled_fixed_point_iterations_per_rhs']:.1f}; max relative difference "
         f"{r['max_relative_difference']:.1e}"
     )
+    print(f"reference case, 25 m/s with the bump, {method}:")
+    figures["reference_25"] = target_run(model_at(25.0), 25.0, 30.0 * scale, method)
+    case = figures["reference_25"]
+    print(f"  {_line(case)}; error {case['error_of_peak']:.1e} of the peak")
+    print(f"two wheelsets in one frame, 25 m/s with the bump, {method}:")
+    model = two_wheelset_model(25.0)
+    figures["two_wheelsets"] = target_run(model, 25.0, 30.0 * scale, method, "wheelset_1")
+    case = figures["two_wheelsets"]
+    print(f"  {_line(case)}; error {case['error_of_peak']:.1e} of the peak")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="shorter runs (smoke test)")
+    parser.add_argument("--targets", action="store_true", help="only the target runs")
+    parser.add_argument("--method", default="DOP853", help="integrator of the target runs")
+    args = parser.parse_args(argv)
+    scale = 0.1 if args.quick else 1.0
+    figures = {}
+    if args.targets:
+        previous = RESULTS_DIR / "dynamics.json"
+        if previous.exists():
+            figures = {k: v for k, v in json.loads(previous.read_text()).items() if k != "machine"}
+    targets(figures, scale, args.method)
+    if args.targets:
+        if not args.quick:
+            write_results("dynamics", figures)
+        return
 
     print("before: generic path, 15 m/s with the bump:")
     before, _, _ = run(model_at(15.0, compiled=False), 15.0, 1.0 * scale)
@@ -248,10 +311,6 @@ def main(argv=None):
     print("straight run, 15 m/s, no disturbance:")
     figures["straight_15"], _, _ = run(model_at(15.0, bump=False), 15.0, 10.0 * scale)
     print(f"  {_line(figures['straight_15'])}")
-
-    print("reference case, 25 m/s with the bump (target: real time or better):")
-    figures["reference_25"], _, _ = run(model_at(25.0), 25.0, 30.0 * scale)
-    print(f"  {_line(figures['reference_25'])}")
 
     print("stiffness of the right-hand side at a rolling state:")
     figures["stiffness"] = [stiffness(15.0), stiffness(25.0)]

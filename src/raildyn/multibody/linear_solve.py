@@ -11,6 +11,14 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+LAPACK_FROM = 40
+"""Kept-block size above which :func:`condensed_solve` calls LAPACK instead of loops.
+
+Measured (benchmarks/bench_dynamics.py machine, 13 right sides): loops 55 us against
+LAPACK 49 us at 35 rows, 398 against 168 us at 76 rows, 1440 against 444 us at 120;
+below ~40 rows LAPACK's fixed cost per call makes the two about even.
+"""
+
 
 @numba.njit(cache=True)
 def gauss_solve(a, b):
@@ -94,8 +102,11 @@ def condensed_solve(aug, right_sides, condensation):
             if coupling != 0.0:
                 for c in range(n_rhs):
                     b_k[i, c] -= coupling * u[j, c]
-    ok = ok and gauss_solve(a_kk, b_k)
-    x_k = b_k
+    if nk > LAPACK_FROM:
+        x_k = np.linalg.solve(a_kk, b_k)  # raises on a singular block
+    else:
+        ok = ok and gauss_solve(a_kk, b_k)
+        x_k = b_k
     b_c = np.empty((ne, n_rhs))
     for i in range(ne):
         b_c[i] = right_sides[coords[i]]

@@ -614,6 +614,25 @@ class CompiledSystem:
         self.contact_values = np.zeros((len(self.contacts), len(CONTACT_FIELDS)))
         self.iterations = [0, 0]  # [solves, fixed-point iterations]
         self._dydt = np.zeros(2 * system.n_qs)
+        self._check_regular()
+
+    def _check_regular(self):
+        """Build-time check: the augmented matrix at the initial configuration is regular.
+
+        A redundant or missing constraint makes it singular for every state; the LU's
+        zero pivot names the coordinate or constraint row
+        (:meth:`MultibodySystem.describe_row`). Skipped when the initial surface
+        parameters lie off a profile (the run reports that itself).
+        """
+        system = self.system
+        q, s = system.initial_state()
+        status = assemble_system(
+            0.0, q, s, np.zeros(system.n_q), np.zeros(system.n_s), self.builtin,
+            self.contact_tables, self.loads, np.zeros_like(self._load_values), self.sizes,
+            system._aug, system._rhs, system._residual, system._time_derivative,
+        )  # fmt: skip
+        if status == OK:  # the matrix does not depend on the loads
+            system._factor(0.0)
 
     # -- packing ----------------------------------------------------------------------
     def _pack_contacts(self):
@@ -753,10 +772,19 @@ class CompiledSystem:
             self._raise(status, t, s)
         return system._aug, system._rhs
 
-    def _solve_state(self, t, y):
-        status, iterations = solve_system(
-            float(t), y, *self._arguments(t), self.x, self.contact_values
+    def _singular(self, t):
+        return ConstraintError(
+            f"augmented matrix singular at t = {t:.6g} s (constraints dependent or a "
+            "coordinate unconstrained and massless)"
         )
+
+    def _solve_state(self, t, y):
+        try:
+            status, iterations = solve_system(
+                float(t), y, *self._arguments(t), self.x, self.contact_values
+            )
+        except np.linalg.LinAlgError:
+            raise self._singular(t) from None
         if status != OK:
             self._raise(status, t, y[self.system.n_q : self.system.n_qs])
         self.iterations[0] += 1
@@ -773,9 +801,12 @@ class CompiledSystem:
     def rhs(self, t, y) -> np.ndarray:
         """``dy/dt`` (a new array), as :meth:`MultibodySystem.rhs`."""
         y = np.ascontiguousarray(y, dtype=float)
-        status, iterations = rhs_system(
-            float(t), y, *self._arguments(t), self.x, self.contact_values, self._dydt
-        )
+        try:
+            status, iterations = rhs_system(
+                float(t), y, *self._arguments(t), self.x, self.contact_values, self._dydt
+            )
+        except np.linalg.LinAlgError:
+            raise self._singular(t) from None
         if status != OK:
             self._raise(status, t, y[self.system.n_q : self.system.n_qs])
         self.iterations[0] += 1

@@ -420,3 +420,16 @@ def test_an_element_without_a_kernel_warns_and_runs_the_python_path():
         model.system.add_force(Drag(model.bodies["bogie_frame"]))
         model.system.rhs(0.0, y)
     assert model.system.evaluator is None
+
+
+def test_a_redundant_constraint_is_reported_at_build_time_with_its_name():
+    from raildyn.errors import ConstraintError
+    from raildyn.multibody.constraints import RotationLock
+
+    model = wheelset_in_bogie(constant_speed=SPEED)
+    frame = model.bodies["bogie_frame"]
+    twice = RotationLock(frame, axis=[1.0, 0.0, 0.0], reference_axis=[0.0, 0.0, 1.0],
+                         name="bogie_frame.pitch_again")  # fmt: skip
+    with pytest.raises(ConstraintError, match="singular.*pitch"):
+        model.system.add_constraint(twice)
+        model.system.rhs(0.0, model.initial_state(SPEED))

@@ -430,6 +430,6 @@ def test_a_redundant_constraint_is_reported_at_build_time_with_its_name():
     frame = model.bodies["bogie_frame"]
     twice = RotationLock(frame, axis=[1.0, 0.0, 0.0], reference_axis=[0.0, 0.0, 1.0],
                          name="bogie_frame.pitch_again")  # fmt: skip
-    with pytest.raises(ConstraintError, match="singular.*pitch"):
+    with pytest.raises(ConstraintError, match=r"singular.*pitch"):
         model.system.add_constraint(twice)
         model.system.rhs(0.0, model.initial_state(SPEED))

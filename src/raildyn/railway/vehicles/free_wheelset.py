@@ -1,0 +1,173 @@
+"""A free wheelset on two rails: the benchmark case of a published symbolic code.
+
+One wheelset, no suspension, on rails fixed to ground (the contacts' ``rail=None``
+form): conical wheels of conicity ``0.1`` and ``r0 = 0.5 m`` on rail heads that are
+parabolas ``f(u) = -u^2 / (2 R)`` of radius ``R = 25 mm``, the rail heads' centre
+lines 1.07 m apart, wheelset mass 1222 kg, ``I_xx = I_zz = 376.6 kg m^2``,
+``I_yy = 79.6 kg m^2``, Kalker's linear creep. Built only from the library's elements
+(bodies, wheel/rail constraints, gravity, creep forces) and run by the compiled engine,
+it is the comparison point of ``benchmarks/bench_free_wheelset.py`` (the published code
+needs about 5.5 ms of CPU per simulated second with a first-order linearly implicit
+step of 1 ms).
+
+On a pure cone the rolling-radius difference is ``2 gamma y`` whatever the rail head,
+so Klingel's kinematic wavelength ``2 pi sqrt(r0 l0 / gamma)`` holds with ``l0`` half
+the lateral distance between the contact points; on the parabolic head the centred
+contact sits where the rail's slope equals the cone's, ``R gamma`` from the head's
+centre line towards the track centre, so ``l0 = 0.535 - R gamma = 0.5325 m`` and the
+tape circle is placed there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from raildyn.contact.creep import creep_model as make_creep_model
+from raildyn.contact.layout import Track, WheelsetProfiles
+from raildyn.contact.normal import Material
+from raildyn.errors import ParameterError
+from raildyn.integrate.initial import consistent_velocities, static_equilibrium
+from raildyn.multibody.bodies import RigidBody
+from raildyn.multibody.forces import Gravity
+from raildyn.multibody.rotations import g_bar_matrix
+from raildyn.multibody.system import MultibodySystem
+from raildyn.profiles.fitting import fit_profile
+from raildyn.profiles.library.generators import conical_wheel
+from raildyn.railway.contact_forces import WheelRailCreepForces
+from raildyn.railway.engine import compile_system
+from raildyn.railway.wheel_rail import WheelRailConstraint, static_contact, wheelset_contacts
+
+CONICITY = 0.1
+"""Cone slope of the wheels (-)."""
+NOMINAL_RADIUS = 0.5
+"""Rolling radius (m) at the tape circle."""
+RAIL_HEAD_RADIUS = 0.025
+"""Radius (m) of the parabolic rail heads at their crown."""
+RAIL_SPACING = 1.07
+"""Lateral distance (m) between the rail heads' centre lines."""
+MASS = 1222.0
+"""Wheelset mass (kg)."""
+INERTIA = (376.6, 79.6, 376.6)
+"""Principal moments ``I_xx, I_yy, I_zz`` (kg m^2)."""
+GAUGE_DEPTH = 0.005
+"""Depth (m) at which the gauge of the parabolic heads is taken (they are 8 mm deep)."""
+
+
+def parabolic_rail(radius: float = RAIL_HEAD_RADIUS, half_width: float = 0.020):
+    """A rail head ``f(u) = -u^2 / (2 radius)`` for ``|u| <= half_width`` (m), not inclined."""
+    lateral = np.linspace(-half_width, half_width, 161)
+    return fit_profile(
+        lateral,
+        -(lateral**2) / (2.0 * radius),
+        "rail",
+        name="parabolic_head",
+        smoothing=0.0,
+        check=False,
+        provenance=f"parabola of crown radius {radius} m (exact points)",
+    )
+
+
+def free_wheelset_track() -> Track:
+    """Two parabolic heads, centre lines :data:`RAIL_SPACING` apart, no inclination."""
+    head = parabolic_rail()
+    # gauge points GAUGE_DEPTH below the top, on the inner side of each head
+    inset = np.sqrt(2.0 * RAIL_HEAD_RADIUS * GAUGE_DEPTH)
+    return Track(rail=head, gauge=RAIL_SPACING - 2.0 * inset, inclination=0.0,
+                 gauge_depth=GAUGE_DEPTH)  # fmt: skip
+
+
+def free_wheelset_profiles(conicity: float = CONICITY) -> WheelsetProfiles:
+    """Conical wheels with their tape circles over the centred contact points."""
+    wheel = conical_wheel(taper=conicity, nominal_radius=NOMINAL_RADIUS, name="cone")
+    offset = 0.5 * RAIL_SPACING - RAIL_HEAD_RADIUS * conicity
+    return WheelsetProfiles(wheel=wheel, nominal_radius=NOMINAL_RADIUS, tape_circle_offset=offset)
+
+
+@dataclass
+class FreeWheelset:
+    """The assembled free wheelset (see the module docstring)."""
+
+    system: MultibodySystem
+    wheelset: RigidBody
+    contacts: tuple[WheelRailConstraint, WheelRailConstraint]
+    conicity: float
+    options: dict = field(default_factory=dict)
+
+    @property
+    def half_contact_distance(self) -> float:
+        """``l0`` (m): half the lateral distance between the centred contact points."""
+        return 0.5 * RAIL_SPACING - RAIL_HEAD_RADIUS * self.conicity
+
+    def klingel_wavelength(self) -> float:
+        """Klingel's kinematic wavelength ``2 pi sqrt(r0 l0 / gamma)`` (m)."""
+        return 2.0 * np.pi * np.sqrt(NOMINAL_RADIUS * self.half_contact_distance / self.conicity)
+
+    def coordinates(self, name: str = "wheelset") -> slice:
+        """Slice of the wheelset's 7 coordinates in ``q``."""
+        return self.system.coordinate_slice(self.wheelset)
+
+    def initial_state(self, speed: float, lateral_shift: float = 0.0) -> np.ndarray:
+        """Static equilibrium at ``lateral_shift`` (m), rolling at ``speed`` (m/s)."""
+        if not np.isfinite(speed) or speed < 0.0:
+            raise ParameterError("speed", speed, "must be a finite speed >= 0 m/s")
+        system = self.system
+        contacts = tuple(c.contact for c in self.contacts)
+        pose, surface = static_contact(contacts, lateral_shift)
+        q, s = system.initial_state()
+        q[0:7] = pose
+        s[:] = surface
+        ws = self.coordinates()
+        fixed = [ws.start, ws.start + 1, ws.start + 5]  # x, the shift, the pitch
+        result = static_equilibrium(system, q, s, fixed=fixed)
+        q, s = result["q"], result["s"]
+        qd = np.zeros(system.n_q)
+        sd = np.zeros(system.n_s)
+        spin = speed / NOMINAL_RADIUS
+        qd[ws.start] = speed
+        qd[ws.start + 3 : ws.stop] = (
+            0.5
+            * g_bar_matrix(q[ws.start + 3 : ws.stop]).T
+            @ [
+                0.0,
+                spin,
+                0.0,
+            ]
+        )
+        for contact in self.contacts:
+            ss = system.surface_slice(contact)
+            sd[ss.start] = spin
+            sd[ss.start + 2] = speed
+        qd, sd = consistent_velocities(system, q, s, qd, sd, fixed=[ws.start, ws.start + 1])
+        return system.pack(q, s, qd, sd)
+
+
+def free_wheelset(conicity: float = CONICITY, compiled: bool = True) -> FreeWheelset:
+    """The free wheelset of the module docstring (Kalker linear creep, rails as ground)."""
+    contacts = wheelset_contacts(free_wheelset_profiles(conicity), free_wheelset_track())
+    pose, surface = static_contact(contacts, 0.0)
+    wheelset = RigidBody("wheelset", MASS, np.diag(INERTIA), initial_position=pose[0:3],
+                         initial_orientation=pose[3:7])  # fmt: skip
+    constraints = tuple(
+        WheelRailConstraint(
+            c,
+            wheelset,
+            None,
+            initial_parameters=surface[4 * k : 4 * k + 4],
+            name=f"{c.side.label}_contact",
+        )
+        for k, c in enumerate(contacts)
+    )
+    system = MultibodySystem(
+        [wheelset], constraints, [Gravity(wheelset)], fixed_point_tolerance=1e-9
+    )
+    creep = make_creep_model("kalker_linear")
+    system.add_state_force(
+        WheelRailCreepForces(system, constraints, creep, None, Material()), uses_multipliers=True
+    )
+    system.finalize()
+    if compiled:
+        compile_system(system)
+    options = {"conicity": conicity, "compiled": compiled}
+    return FreeWheelset(system, wheelset, constraints, conicity, options)

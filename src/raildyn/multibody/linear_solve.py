@@ -2,8 +2,8 @@
 
 At the sizes of railway models (tens to a few hundred unknowns) LAPACK's fixed cost per
 call (layout copies, checks) dominates, so the engine uses plain compiled Gaussian
-elimination, and eliminates the bodies held only by their own constraints (rails fixed
-to ground) before the solve (:func:`condensed_solve`).
+elimination, and eliminates each body's block (its coordinates and the constraints on
+it alone) before the dense solve of what couples the bodies (:func:`block_solve`).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import numba
 import numpy as np
 
 LAPACK_FROM = 40
-"""Kept-block size above which :func:`condensed_solve` calls LAPACK instead of loops.
+"""Size of the reduced system above which :func:`block_solve` calls LAPACK instead of loops.
 
 Measured (benchmarks/bench_dynamics.py machine, 13 right sides): loops 55 us against
 LAPACK 49 us at 35 rows, 398 against 168 us at 76 rows, 1440 against 444 us at 120;
@@ -25,7 +25,7 @@ def gauss_solve(a, b):
     """Solve ``a x = b`` (``b`` (n, k)) by Gaussian elimination with partial pivoting.
 
     ``a`` and ``b`` are overwritten (``b`` holds ``x``); returns ``False`` if a pivot
-    is zero. For the small blocks of :func:`condensed_solve` plain loops beat the
+    is zero. For the small blocks of :func:`block_solve` plain loops beat the
     LAPACK call, whose fixed cost (layout copies, checks) dominates below ~40 rows.
     """
     n = a.shape[0]
@@ -63,77 +63,6 @@ def gauss_solve(a, b):
 
 
 @numba.njit(cache=True)
-def condensed_solve(aug, right_sides, condensation):
-    """Solve ``aug X = right_sides`` with the bodies fixed to ground eliminated first.
-
-    ``condensation = (kept, coordinates, rows)``: augmented indices kept, the fixed
-    bodies' coordinates ``E_c`` and the rows ``E_r`` of their ground and norm
-    constraints (``aug[E_r, E_c]`` square and regular, ``aug[kept, E_r] = 0``).
-    Block elimination of the symmetric system:
-    ``u = aug[E_r, E_c]^-1 b[E_r]`` (their accelerations),
-    ``x_K = aug[K, K]^-1 (b[K] - aug[K, E_c] u)``,
-    ``v = aug[E_r, E_c]^-T (b[E_c] - aug[E_c, E_c] u - aug[E_c, K] x_K)`` (their multipliers).
-    With no fixed bodies it is one dense solve.
-    """
-    kept, coords, rows = condensation
-    if coords.size == 0:
-        return np.linalg.solve(aug, right_sides)
-    n_rhs = right_sides.shape[1]
-    nk, ne = kept.size, coords.size
-    a_kk = np.empty((nk, nk))
-    for i in range(nk):
-        for j in range(nk):
-            a_kk[i, j] = aug[kept[i], kept[j]]
-    g = np.empty((ne, ne))
-    for i in range(ne):
-        for j in range(ne):
-            g[i, j] = aug[rows[i], coords[j]]
-    b_e = np.empty((ne, n_rhs))
-    for i in range(ne):
-        b_e[i] = right_sides[rows[i]]
-    g_t = np.ascontiguousarray(g.T)
-    ok = gauss_solve(g, b_e)
-    u = b_e
-    b_k = np.empty((nk, n_rhs))
-    for i in range(nk):
-        b_k[i] = right_sides[kept[i]]
-        for j in range(ne):
-            coupling = aug[kept[i], coords[j]]
-            if coupling != 0.0:
-                for c in range(n_rhs):
-                    b_k[i, c] -= coupling * u[j, c]
-    if nk > LAPACK_FROM:
-        x_k = np.linalg.solve(a_kk, b_k)  # raises on a singular block
-    else:
-        ok = ok and gauss_solve(a_kk, b_k)
-        x_k = b_k
-    b_c = np.empty((ne, n_rhs))
-    for i in range(ne):
-        b_c[i] = right_sides[coords[i]]
-        for j in range(ne):
-            coupling = aug[coords[i], coords[j]]
-            if coupling != 0.0:
-                for c in range(n_rhs):
-                    b_c[i, c] -= coupling * u[j, c]
-        for j in range(nk):
-            coupling = aug[coords[i], kept[j]]
-            if coupling != 0.0:
-                for c in range(n_rhs):
-                    b_c[i, c] -= coupling * x_k[j, c]
-    ok = ok and gauss_solve(g_t, b_c)
-    v = b_c
-    out = np.empty_like(right_sides)
-    if not ok:
-        out[:] = np.nan  # reported as SINGULAR by the caller
-    for i in range(nk):
-        out[kept[i]] = x_k[i]
-    for i in range(ne):
-        out[coords[i]] = u[i]
-        out[rows[i]] = v[i]
-    return out
-
-
-@numba.njit(cache=True)
 def min_norm_correction(aug, n_qs, n_c, residual, out):
     """``out = J^T (J J^T)^-1 residual`` with ``J = aug[n_qs:, :n_qs]``; ``False`` if singular."""
     jjt = np.zeros((n_c, n_c))
@@ -154,3 +83,94 @@ def min_norm_correction(aug, n_qs, n_c, residual, out):
             acc += aug[n_qs + i, c] * y[i, 0]
         out[c] = acc
     return True
+
+
+@numba.njit(cache=True)
+def _schur_block(aug, right_sides, idx, coupled, interface, schur, reduced):
+    """Eliminate one body block; return ``Z = A_bb^-1 [A_bc, b_b]`` (m, k + n_rhs) or ``None``."""
+    m, k = idx.size, coupled.size
+    n_rhs = right_sides.shape[1]
+    a = np.empty((m, m))
+    z = np.empty((m, k + n_rhs))
+    for i in range(m):
+        for j in range(m):
+            a[i, j] = aug[idx[i], idx[j]]
+        for j in range(k):
+            z[i, j] = aug[idx[i], interface[coupled[j]]]
+        for c in range(n_rhs):
+            z[i, k + c] = right_sides[idx[i], c]
+    if not gauss_solve(a, z):
+        return z, False
+    # S[c, c] -= A_cb Z_c and b_c -= A_cb Z_b, with A_cb = A_bc^T (the matrix is symmetric)
+    for i in range(k):
+        gi = interface[coupled[i]]
+        for j in range(k + n_rhs):
+            acc = 0.0
+            for p in range(m):
+                acc += aug[gi, idx[p]] * z[p, j]
+            if j < k:
+                schur[coupled[i], coupled[j]] -= acc
+            else:
+                reduced[coupled[i], j - k] -= acc
+    return z, True
+
+
+@numba.njit(cache=True)
+def block_solve(aug, right_sides, block_ptr, block_idx, coupled_ptr, coupled_idx, interface):
+    """Solve the symmetric ``aug X = right_sides`` by eliminating the body blocks first.
+
+    The unknowns of each body (its 7 coordinates and the multipliers of the constraints
+    on it alone: its Euler-parameter norm, a ground fixing, a prescribed speed) form a
+    regular diagonal block ``A_bb`` that couples with no other body's block (the mass
+    matrix is block diagonal), only with the ``interface`` unknowns (surface parameters
+    and the multipliers of constraints between bodies, e.g. the contacts). Block
+    elimination (the Schur complement, e.g. Golub & Van Loan, *Matrix Computations*,
+    sec. 3.2.11): ``S = A_ii - sum_b A_ib A_bb^-1 A_bi``, ``S x_i = b_i - sum_b A_ib
+    A_bb^-1 b_b``, then ``x_b = A_bb^-1 (b_b - A_bi x_i)``.
+
+    ``block_idx[block_ptr[b]:block_ptr[b + 1]]`` are block ``b``'s augmented indices,
+    ``coupled_idx[coupled_ptr[b]:coupled_ptr[b + 1]]`` the positions in ``interface``
+    of the interface unknowns it couples with. Returns ``X``; all ``nan`` if a block or
+    ``S`` is singular (reported as SINGULAR by the caller).
+    """
+    r = interface.size
+    n_rhs = right_sides.shape[1]
+    schur = np.empty((r, r))
+    reduced = np.empty((r, n_rhs))
+    for i in range(r):
+        for j in range(r):
+            schur[i, j] = aug[interface[i], interface[j]]
+        for c in range(n_rhs):
+            reduced[i, c] = right_sides[interface[i], c]
+    out = np.empty_like(right_sides)
+    n_blocks = block_ptr.size - 1
+    eliminated = []
+    for b in range(n_blocks):
+        idx = block_idx[block_ptr[b] : block_ptr[b + 1]]
+        coupled = coupled_idx[coupled_ptr[b] : coupled_ptr[b + 1]]
+        z, ok = _schur_block(aug, right_sides, idx, coupled, interface, schur, reduced)
+        if not ok:
+            out[:] = np.nan
+            return out
+        eliminated.append(z)
+    if r > LAPACK_FROM:
+        x_i = np.linalg.solve(schur, reduced)  # raises on a singular S
+    elif gauss_solve(schur, reduced):
+        x_i = reduced
+    else:
+        out[:] = np.nan
+        return out
+    for i in range(r):
+        out[interface[i]] = x_i[i]
+    for b in range(n_blocks):
+        idx = block_idx[block_ptr[b] : block_ptr[b + 1]]
+        coupled = coupled_idx[coupled_ptr[b] : coupled_ptr[b + 1]]
+        z = eliminated[b]
+        k = coupled.size
+        for p in range(idx.size):
+            for c in range(n_rhs):
+                value = z[p, k + c]
+                for j in range(k):
+                    value -= z[p, j] * x_i[coupled[j], c]
+                out[idx[p], c] = value
+    return out

@@ -24,9 +24,11 @@ forces' generalised force is linear in the ``3 n`` numbers ``f = [Fx, Fy, Mz]`` 
 ``n`` contacts, ``Q_c = B f``; the augmented matrix does not depend on them, so one
 solve with ``1 + 3 n`` right sides ``[b, B]`` gives ``x(f) = x_0 + X f`` exactly, the
 normal forces ``N = N_0 + S f`` are affine in ``f``, and the fixed point
-``N = N_0 + S f(N)`` (Hertz, then the creep model) runs on ``n`` numbers. Bodies held
-only by their own constraints (the rails, fixed to ground) are eliminated before the
-solve (:func:`raildyn.multibody.linear_solve.condensed_solve`).
+``N = N_0 + S f(N)`` (Hertz, then the creep model) runs on ``n`` numbers. The solve uses
+the system's structure (:func:`block_structure`): each body's block (its coordinates
+and the constraints on it alone) is eliminated first, leaving a dense system on the
+surface parameters and the contact and joint multipliers only
+(:func:`raildyn.multibody.linear_solve.block_solve`).
 
 An element type without a kernel cannot be compiled: :func:`compile_system` names it
 and the system keeps the Python object path with a :class:`SlowPathWarning`, never a
@@ -53,9 +55,8 @@ from raildyn.contact.normal import hertz_coefficients_kernel
 from raildyn.errors import ConstraintError, ContactError, ParameterError
 from raildyn.multibody import kernels as mbk
 from raildyn.multibody.assembly import assemble_builtin
-from raildyn.multibody.constraints import FixedToGround
 from raildyn.multibody.forces import AxisTorque, FrictionBrake, PointForce
-from raildyn.multibody.linear_solve import condensed_solve, min_norm_correction
+from raildyn.multibody.linear_solve import block_solve, min_norm_correction
 from raildyn.railway.contact_forces import WheelRailCreepForces
 from raildyn.railway.wheel_rail import (
     OK,
@@ -286,7 +287,7 @@ def _creep_forces(normal, kin, creepages, hertz, index, creep, forces, axes):
 
 
 @numba.njit(cache=True)
-def solve_system(t, y, builtin, contacts, creep, loads, load_values, condensation, sizes,
+def solve_system(t, y, builtin, contacts, creep, loads, load_values, structure, sizes,
                  control, aug, rhs, residual, time_derivative, out_x, out_contacts):  # fmt: skip
     """Accelerations and multipliers with every contact's creep forces at their fixed point.
 
@@ -321,7 +322,7 @@ def solve_system(t, y, builtin, contacts, creep, loads, load_values, condensatio
         if index[k, C_CREEP] >= 0:
             _unit_force_columns(q, k, index[k], kin[k], index[k, C_WHEEL], index[k, C_RAIL],
                                 right_sides)  # fmt: skip
-    solution = condensed_solve(aug, right_sides, condensation)
+    solution = block_solve(aug, right_sides, *structure)
     # N_k = -lambda_k[0:3] . n_k = base[k] + sens[k] . f
     base = np.zeros(n)
     sens = np.zeros((n, 3 * n))
@@ -378,11 +379,11 @@ def solve_system(t, y, builtin, contacts, creep, loads, load_values, condensatio
 
 
 @numba.njit(cache=True)
-def rhs_system(t, y, builtin, contacts, creep, loads, load_values, condensation, sizes, control,
+def rhs_system(t, y, builtin, contacts, creep, loads, load_values, structure, sizes, control,
                aug, rhs, residual, time_derivative, out_x, out_contacts, out_dydt):  # fmt: skip
     """``dy/dt = [q_dot, s_dot, q_dd, s_dd]`` into ``out_dydt``; ``(status, iterations)``."""
     status, iterations = solve_system(
-        t, y, builtin, contacts, creep, loads, load_values, condensation, sizes, control, aug,
+        t, y, builtin, contacts, creep, loads, load_values, structure, sizes, control, aug,
         rhs, residual, time_derivative, out_x, out_contacts,
     )  # fmt: skip
     if status != OK:
@@ -495,24 +496,40 @@ def _pack_profiles(contacts):
     )
 
 
-def _ground_condensation(system):
-    """Index sets of :func:`condensed_solve` for the bodies held only by their own constraints.
+def block_structure(system):
+    """Index tables of :func:`raildyn.multibody.linear_solve.block_solve` for ``system``.
 
-    A body qualifies when the constraints on it alone (its norm and a ground fixing)
-    have exactly 7 equations: its accelerations follow from them, its multipliers from
-    its own rows. Other constraints (the contacts) may involve it.
+    Body ``b``'s block: its 7 coordinates and the rows of the constraints on it alone
+    that have no surface parameters (its Euler-parameter norm, a ground fixing, a
+    rotation lock against ground, a prescribed speed). The interface: every surface
+    parameter and the rows of the other constraints (wheel/rail contacts, joints between
+    bodies). A block couples with the rows of the interface constraints that involve its
+    body. Returns ``(block_ptr, block_idx, coupled_ptr, coupled_idx, interface)``.
     """
-    n_qs = system.n_qs
-    coords, rows = [], []
-    for k, body in enumerate(system.bodies):
-        own = [c for c in system.constraints if len(c.bodies) == 1 and c.bodies[0] is body]
-        own_rows = [r for c in own for r in range(*system.constraint_rows(c).indices(system.n_c))]
-        if len(own_rows) == 7 and any(isinstance(c, FixedToGround) for c in own):
-            coords.extend(range(7 * k, 7 * k + 7))
-            rows.extend(n_qs + r for r in own_rows)
-    eliminated = set(coords) | set(rows)
-    kept = [i for i in range(system.n_aug) if i not in eliminated]
-    return tuple(np.array(v, dtype=np.int64) for v in (kept, coords, rows))
+    n_q, n_qs = system.n_q, system.n_qs
+    own = {k: [] for k in range(len(system.bodies))}
+    interface = list(range(n_q, n_qs))
+    coupled = {k: [] for k in range(len(system.bodies))}
+    for c in system.constraints:
+        rows = range(n_qs + system.constraint_rows(c).start, n_qs + system.constraint_rows(c).stop)
+        bodies = [system.body_index(b) for b in c.bodies]
+        if len(bodies) == 1 and c.n_surface_parameters == 0:
+            own[bodies[0]].extend(rows)
+            continue
+        for row in rows:
+            for k in bodies:
+                coupled[k].append(len(interface))
+            interface.append(row)
+    block_idx, block_ptr, coupled_idx, coupled_ptr = [], [0], [], [0]
+    for k in range(len(system.bodies)):
+        block_idx += [*range(7 * k, 7 * k + 7), *own[k]]
+        block_ptr.append(len(block_idx))
+        coupled_idx += coupled[k]
+        coupled_ptr.append(len(coupled_idx))
+    return tuple(
+        np.array(v, dtype=np.int64)
+        for v in (block_ptr, block_idx, coupled_ptr, coupled_idx, interface)
+    )
 
 
 def unsupported_elements(system) -> list[str]:
@@ -605,7 +622,7 @@ class CompiledSystem:
         )  # fmt: skip
         self._pack_contacts()
         self._pack_loads()
-        self.condensation = _ground_condensation(system)
+        self.structure = block_structure(system)
         self.sizes = np.array([system.n_q, system.n_s, system.n_c], dtype=np.int64)
         self.control = np.array([0.0, 0.0])
         self.tolerance = tolerance
@@ -755,7 +772,7 @@ class CompiledSystem:
         system = self.system
         return (
             self.builtin, self.contact_tables, self.creep, self.loads, self.load_values(t),
-            self.condensation, self.sizes, self.control, system._aug, system._rhs,
+            self.structure, self.sizes, self.control, system._aug, system._rhs,
             system._residual, system._time_derivative,
         )  # fmt: skip
 

@@ -363,13 +363,13 @@ def test_two_wheelsets_short_run_follows_the_generic_trajectory(two_wheelsets):
     compiled, generic = two_wheelsets
     y0 = _shifted(compiled, compiled.initial_state(25.0), 0.05)
     runs = [
-        simulate(model.system, y0, 0.02, rtol=1e-8, atol=1e-10, output_interval=0.01)
+        simulate(model.system, y0, 0.02, rtol=1e-10, atol=1e-12, output_interval=0.01)
         for model in (compiled, generic)
     ]
-    assert runs[0].steps == runs[1].steps
-    # Per evaluation the paths agree to ~1e-14 relative; the adaptive steps they take
-    # then differ in the last digits, so the trajectories agree to the integration
-    # tolerance (rtol 1e-8, atol 1e-10), which is what is required here.
+    # Per evaluation the paths agree to ~1e-14 relative (the block elimination and the
+    # dense LU order the operations differently); the adaptive steps they choose then
+    # differ, so the trajectories agree to the integration error (rtol 1e-10, atol
+    # 1e-12 here), bounded below with a factor of 100.
     difference = np.abs(runs[0].y - runs[1].y)
     assert np.all(difference <= 1e-8 * np.abs(runs[1].y) + 1e-10)
     ws = compiled.coordinates("wheelset_1")

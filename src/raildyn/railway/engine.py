@@ -53,10 +53,13 @@ from raildyn.contact.creep.compiled import (
 from raildyn.contact.creepage import creepage_kernel
 from raildyn.contact.normal import hertz_coefficients_kernel
 from raildyn.errors import ConstraintError, ContactError, ParameterError
+from raildyn.multibody import constraint_kernels as ck
 from raildyn.multibody import kernels as mbk
 from raildyn.multibody.assembly import assemble_builtin
+from raildyn.multibody.constraints import PointOnSurface
 from raildyn.multibody.forces import AxisTorque, FrictionBrake, PointForce
 from raildyn.multibody.linear_solve import block_solve, min_norm_correction
+from raildyn.multibody.surfaces import surface_kernel
 from raildyn.railway.contact_forces import WheelRailCreepForces
 from raildyn.railway.wheel_rail import (
     OK,
@@ -145,6 +148,45 @@ def loads_into(q, qd, index, parameters, values, rhs):
 
 
 @numba.njit(cache=True)
+def points_on_surfaces_into(t, q, s, qd, sd, index, parameters, n_qs, aug, rhs, residual,
+                            time_derivative):  # fmt: skip
+    """Rows of the points on analytic surfaces (:class:`raildyn.multibody.constraints.
+    PointOnSurface` with a surface of :mod:`raildyn.multibody.surfaces`).
+
+    ``index[k] = [body i, body j (< 0: ground), first surface parameter, first row,
+    n_s, surface code]``, ``parameters[k] = [surface parameters (12), point u_i (3)]``.
+    """
+    n_q = n_qs - s.size
+    zero7 = np.zeros(7)
+    for k in range(index.shape[0]):
+        i, j, s0, r0, ns, code = index[k]
+        ground = j < 0
+        x, x_s, x_ss = surface_kernel(code, parameters[k, 0:12].copy(), s[s0 : s0 + ns].copy())
+        qj = zero7 if ground else q[7 * j : 7 * j + 7].copy()
+        qdj = zero7 if ground else qd[7 * j : 7 * j + 7].copy()
+        c, cq, cs, ct, qdd = ck.point_on_surface_blocks(
+            q[7 * i : 7 * i + 7].copy(), qd[7 * i : 7 * i + 7].copy(),
+            parameters[k, 12:15].copy(), qj, qdj, x, x_s, x_ss, sd[s0 : s0 + ns].copy(), ground,
+        )  # fmt: skip
+        for a in range(3):
+            eq = r0 + a
+            g = n_qs + eq
+            residual[eq] = c[a]
+            time_derivative[eq] = ct[a]
+            rhs[g] = qdd[a]
+            for col in range(7):
+                aug[g, 7 * i + col] = cq[a, col]
+                aug[7 * i + col, g] = cq[a, col]
+                if not ground:
+                    aug[g, 7 * j + col] = cq[a, 7 + col]
+                    aug[7 * j + col, g] = cq[a, 7 + col]
+            for col in range(ns):
+                sc = n_q + s0 + col
+                aug[g, sc] = cs[a, col]
+                aug[sc, g] = cs[a, col]
+
+
+@numba.njit(cache=True)
 def assemble_system(t, q, s, qd, sd, builtin, contacts, loads, load_values, sizes, aug, rhs,
                     residual, time_derivative):  # fmt: skip
     """Fill ``aug``, ``rhs`` (without creep forces), ``C`` and ``C_t``; return a status.
@@ -155,7 +197,7 @@ def assemble_system(t, q, s, qd, sd, builtin, contacts, loads, load_values, size
     status plus ``10 * (k + 1)`` for contact ``k`` (the profile left).
     """
     masses, inertias, con_codes, con_bi, con_bj, con_params, con_rows = builtin[0:7]
-    frc_codes, frc_bi, frc_bj, frc_params = builtin[7:11]
+    frc_codes, frc_bi, frc_bj, frc_params, surface_index, surface_params = builtin[7:13]
     index, numbers, breaks, coefficients, irregularities = contacts
     n_q, n_s = sizes[0], sizes[1]
     n_qs = n_q + n_s
@@ -200,6 +242,8 @@ def assemble_system(t, q, s, qd, sd, builtin, contacts, loads, load_values, size
                 sc = n_q + s0 + col
                 aug[g, sc] = cs[a, col]
                 aug[sc, g] = cs[a, col]
+    points_on_surfaces_into(t, q, s, qd, sd, surface_index, surface_params, n_qs, aug, rhs,
+                            residual, time_derivative)  # fmt: skip
     loads_into(q, qd, loads[0], loads[1], load_values, rhs)
     return OK
 
@@ -538,7 +582,7 @@ def unsupported_elements(system) -> list[str]:
     names = [
         f"constraint {c.name!r} ({type(c).__name__})"
         for c in system._python_constraints
-        if not isinstance(c, WheelRailConstraint)
+        if not (isinstance(c, WheelRailConstraint) or _compiled_surface(c))
     ]
     names += [
         f"force {f.name!r} ({type(f).__name__})"
@@ -554,6 +598,27 @@ def unsupported_elements(system) -> list[str]:
                 f"(creep model {type(function.creep_model).__name__} has no compiled form)"
             )
     return names
+
+
+def _compiled_surface(constraint) -> bool:
+    """Whether ``constraint`` is a point on an analytic surface with a kernel."""
+    return isinstance(constraint, PointOnSurface) and hasattr(constraint.surface, "kernel_code")
+
+
+def _pack_surfaces(system, constraints):
+    """Index and parameter tables of :func:`points_on_surfaces_into`."""
+    index = np.zeros((len(constraints), 6), dtype=np.int64)
+    parameters = np.zeros((len(constraints), 15))
+    for k, c in enumerate(constraints):
+        index[k, 0] = system.body_index(c.bodies[0])
+        index[k, 1] = system.body_index(c.bodies[1]) if len(c.bodies) == 2 else -1
+        index[k, 2] = system.surface_slice(c).start
+        index[k, 3] = system.constraint_rows(c).start
+        index[k, 4] = c.n_surface_parameters
+        index[k, 5] = c.surface.kernel_code
+        parameters[k, 0:12] = c.surface.kernel_parameters()
+        parameters[k, 12:15] = c.point
+    return index, parameters
 
 
 def _creep_row(creep_forces: WheelRailCreepForces):
@@ -610,7 +675,9 @@ class CompiledSystem:
     def __init__(self, system, tolerance: float = 1e-12, max_iterations: int = 50):
         system._ready()
         self.system = system
-        self.contacts = tuple(c for c in system._python_constraints)
+        python = system._python_constraints
+        self.contacts = tuple(c for c in python if isinstance(c, WheelRailConstraint))
+        surfaces = [c for c in python if not isinstance(c, WheelRailConstraint)]
         self._creep_forces = [f for f, _ in system.state_forces]
         self.builtin = tuple(
             np.ascontiguousarray(a)
@@ -618,6 +685,7 @@ class CompiledSystem:
                 system._masses, system._inertias, system._con_codes, system._con_bi,
                 system._con_bj, system._con_params, system._con_rows, system._frc_codes,
                 system._frc_bi, system._frc_bj, system._frc_params,
+                *_pack_surfaces(system, surfaces),
             )
         )  # fmt: skip
         self._pack_contacts()

@@ -395,8 +395,8 @@ def wheelset_in_bogie(
     multiplier_coupling
         How creep forces get the normal force: ``"fixed_point"`` or ``"lagged"``.
     compiled
-        Evaluate the equations of motion with the compiled evaluator of
-        :mod:`raildyn.railway.vehicles.compiled` (default; Polach and Kalker linear).
+        Evaluate the equations of motion with the compiled engine of
+        :mod:`raildyn.railway.engine` (default; every creep model).
         ``False`` keeps the generic Python path (the reference implementation).
     """
     from raildyn.railway.reference_case import reference_track, reference_wheelset_profiles

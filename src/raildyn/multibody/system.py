@@ -165,6 +165,18 @@ class MultibodySystem:
             return self.evaluator
         return None
 
+    @property
+    def stiff_jacobian(self):
+        """``J(t, y)``, the stiff part of ``d(dy/dt)/dy`` from the compiled engine, or ``None``.
+
+        The creep modes make the equations stiff; the engine forms their part of the
+        Jacobian cheaply from the creep models' slopes
+        (:func:`raildyn.railway.engine.creep_jacobian`). Linearly implicit integrators
+        use it as their ``W`` matrix; ``None`` means: form one by finite differences.
+        """
+        self._ready()
+        return getattr(self._compiled_solver(), "stiff_jacobian", None)
+
     def body_index(self, body: RigidBody) -> int:
         for k, b in enumerate(self.bodies):
             if b is body:

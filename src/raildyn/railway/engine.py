@@ -439,6 +439,118 @@ def rhs_system(t, y, builtin, contacts, creep, loads, load_values, structure, si
 
 
 @numba.njit(cache=True)
+def _creep_slopes(k, normal, kin, creepages, hertz, p):
+    """``dF/dxi`` (3, 3) of contact ``k`` at its normal force, by central differences."""
+    slopes = np.zeros((3, 3))
+    for j in range(3):
+        base = creepages[k, j]
+        h = 1e-6 * max(abs(base), 1e-4)
+        values = np.zeros((2, 3))
+        for side in range(2):
+            xi = creepages[k, 0:3].copy()
+            xi[j] = base + (h if side == 0 else -h)
+            _, _, fx, fy, mz = creep_forces_kernel(
+                normal, kin[k, 27], kin[k, 28], hertz[k, 0], hertz[k, 1], xi[0], xi[1], xi[2],
+                creepages[k, 3], p,
+            )  # fmt: skip
+            values[side, 0], values[side, 1], values[side, 2] = fx, fy, mz
+        for i in range(3):
+            slopes[i, j] = (values[0, i] - values[1, i]) / (2.0 * h)
+    return slopes
+
+
+@numba.njit(cache=True)
+def _creepage_rates(q, body, kin, sign, reference, out, column):
+    """``d(xi_x, xi_y, phi)/d(q_dot of body)`` (3, 7) into ``out[:, column:column+7]``.
+
+    The creepages are ``(v_rail - v_wheel) . (t1, t2)`` and ``(omega_rail - omega_wheel) .
+    n`` over ``V_ref`` (held at its value: its change is second order in the creepage),
+    linear in each body's velocities; ``sign`` is -1 for the wheel, +1 for the rail.
+    """
+    q7 = q[7 * body : 7 * body + 7]
+    point = kin[9:12] if sign < 0.0 else kin[12:15]
+    g = mbk.g_mat(q7[3:7])
+    unit = np.zeros(7)
+    for j in range(7):
+        unit[:] = 0.0
+        unit[j] = 1.0
+        velocity = mbk.point_velocity(q7, unit, point.copy())
+        out[0, column + j] = sign * mbk.dot(velocity, kin[0:3]) / reference
+        out[1, column + j] = sign * mbk.dot(velocity, kin[3:6]) / reference
+        spin = 0.0
+        if j >= 3:
+            for a in range(3):
+                spin += 2.0 * g[a, j - 3] * kin[6 + a]
+        out[2, column + j] = sign * spin / reference
+
+
+@numba.njit(cache=True)
+def creep_jacobian(t, y, builtin, contacts, creep, loads, load_values, structure, sizes,
+                   control, aug, rhs, residual, time_derivative, out_x, out_contacts,
+                   out_jacobian):  # fmt: skip
+    """The stiff part of ``d(dy/dt)/dy``: positions' rates and the creep forces' velocity terms.
+
+    ``J = [[0, I], [0, X F' Xi]]`` on ``y = [q, s, q_dot, s_dot]``: ``X`` the response of
+    the accelerations to unit creep forces (the columns of the creep loop's solve),
+    ``F'`` each contact's ``dF/dxi`` at its normal force, ``Xi`` the creepages' rates
+    with respect to the bodies' velocities. Rank at most ``3 n`` in the acceleration
+    block: the creep modes, which make the problem stiff. Position-dependent forces
+    (springs, contact geometry) and the normal forces' dependence are left out: a
+    W-method keeps its order with such an approximation. Returns a status.
+    """
+    status, _ = solve_system(
+        t, y, builtin, contacts, creep, loads, load_values, structure, sizes, control, aug,
+        rhs, residual, time_derivative, out_x, out_contacts,
+    )  # fmt: skip
+    if status != OK:
+        return status
+    n_q, n_s = sizes[0], sizes[1]
+    n_qs = n_q + n_s
+    q = y[0:n_q]
+    index = contacts[0]
+    n = index.shape[0]
+    kin = np.empty((n, N_KINEMATICS))
+    creepages = np.empty((n, 4))
+    hertz = np.zeros((n, 2))
+    contact_states(q, y[n_q:n_qs], y[n_qs : n_qs + n_q], y[n_qs + n_q :], contacts, creep, kin,
+                   creepages, hertz)  # fmt: skip
+    units = np.zeros((n_qs + sizes[2], 1 + 3 * n))  # column 0 unused (the layout of the loop)
+    for k in range(n):
+        if index[k, C_CREEP] >= 0:
+            _unit_force_columns(q, k, index[k], kin[k], index[k, C_WHEEL], index[k, C_RAIL],
+                                units)  # fmt: skip
+    response = block_solve(aug, units, *structure) if n > 0 else units
+    out_jacobian[:, :] = 0.0
+    for r in range(n_qs):
+        out_jacobian[r, n_qs + r] = 1.0
+    for k in range(n):
+        if index[k, C_CREEP] < 0 or out_contacts[k, 0] <= 0.0:
+            continue
+        slopes = _creep_slopes(k, out_contacts[k, 0], kin, creepages, hertz,
+                               creep[index[k, C_CREEP]])  # fmt: skip
+        wheel, rail = index[k, C_WHEEL], index[k, C_RAIL]
+        rates = np.zeros((3, 14))
+        _creepage_rates(q, wheel, kin[k], -1.0, creepages[k, 3], rates, 0)
+        if rail >= 0:
+            _creepage_rates(q, rail, kin[k], 1.0, creepages[k, 3], rates, 7)
+        gain = np.zeros((3, 14))
+        for i in range(3):
+            for j in range(14):
+                for m in range(3):
+                    gain[i, j] += slopes[i, m] * rates[m, j]
+        for r in range(n_qs):
+            for j in range(14):
+                if j >= 7 and rail < 0:
+                    break
+                column = n_qs + 7 * (wheel if j < 7 else rail) + j % 7
+                value = 0.0
+                for i in range(3):
+                    value += response[r, 1 + 3 * k + i] * gain[i, j]
+                out_jacobian[n_qs + r, column] += value
+    return OK
+
+
+@numba.njit(cache=True)
 def _velocity_violation(aug, time_derivative, v, n_qs, n_c, rates):
     worst = 0.0
     for r in range(n_c):
@@ -897,6 +1009,20 @@ class CompiledSystem:
         self.iterations[0] += 1
         self.iterations[1] += iterations
         return self._dydt.copy()
+
+    def stiff_jacobian(self, t, y) -> np.ndarray:
+        """The stiff part of ``d(dy/dt)/dy`` (:func:`creep_jacobian`), (n_y, n_y)."""
+        y = np.ascontiguousarray(y, dtype=float)
+        out = np.empty((y.size, y.size))
+        try:
+            status = creep_jacobian(
+                float(t), y, *self._arguments(t), self.x, self.contact_values, out
+            )
+        except np.linalg.LinAlgError:
+            raise self._singular(t) from None
+        if status != OK:
+            self._raise(status, t, y[self.system.n_q : self.system.n_qs])
+        return out
 
     def stabilise(self, t, y, tolerance, max_iterations=20):
         """``(y_projected, max|C|, max|C_dot|, projected)`` (see :func:`stabilise_system`);

@@ -433,3 +433,33 @@ def test_a_redundant_constraint_is_reported_at_build_time_with_its_name():
     with pytest.raises(ConstraintError, match=r"singular.*pitch"):
         model.system.add_constraint(twice)
         model.system.rhs(0.0, model.initial_state(SPEED))
+
+
+@pytest.mark.parametrize("speed", [15.0, 25.0])
+def test_stiff_jacobian_has_the_creep_modes_of_the_full_jacobian(speed):
+    """The engine's cheap ``W`` (creep slopes only) carries the fast creep modes.
+
+    The three fastest eigenvalues of the full Jacobian (central differences of the
+    right-hand side) are the creep modes (spin -1887 1/s at 15 m/s, docs/performance.md);
+    the stiff Jacobian must reproduce them within a few per cent, since it leaves out
+    the position terms and the normal forces' dependence.
+    """
+    model = wheelset_in_bogie(constant_speed=speed)
+    system = model.system
+    y = model.initial_state(speed, lateral_shift=0.001)
+    approximate = system.stiff_jacobian(0.0, y)
+    full = np.empty((y.size, y.size))
+    for j in range(y.size):
+        h = 1e-7 * max(1.0, abs(y[j]))
+        up, down = y.copy(), y.copy()
+        up[j] += h
+        down[j] -= h
+        full[:, j] = (system.rhs(0.0, up) - system.rhs(0.0, down)) / (2.0 * h)
+
+    def fastest(matrix):
+        values = np.linalg.eigvals(matrix)
+        return np.sort(values[np.argsort(-np.abs(values))][:3].real)
+
+    np.testing.assert_allclose(fastest(approximate), fastest(full), rtol=0.03)
+    assert fastest(full)[0] < -1000.0  # really the stiff creep modes
+    assert wheelset_in_bogie(constant_speed=speed, compiled=False).system.stiff_jacobian is None

@@ -398,14 +398,112 @@ def inertial_runners(
     return constant, ramp
 
 
+# ------------------------------------------------------------------ variable speed
+@dataclass(frozen=True)
+class HuntingCurve:
+    """The linear model's hunting eigenvalue against speed at one constant axle torque.
+
+    Attributes
+    ----------
+    torque
+        Axle torque (N m) of the linearisation (steady rolling with it at constant
+        speed, :func:`raildyn.scenarios.linear.linearise`).
+    speeds
+        Speeds (m/s), increasing, at least 2.
+    eigenvalues
+        Hunting eigenvalue (1/s) at each speed.
+    """
+
+    torque: float
+    speeds: np.ndarray
+    eigenvalues: np.ndarray
+
+    def __call__(self, speed) -> np.ndarray:
+        """Eigenvalue (1/s) at ``speed`` (m/s): cubic spline (linear for 2-3 speeds)."""
+        from scipy.interpolate import make_interp_spline
+
+        k = 3 if self.speeds.size >= 4 else 1
+        real = make_interp_spline(self.speeds, self.eigenvalues.real, k=k)
+        imag = make_interp_spline(self.speeds, self.eigenvalues.imag, k=k)
+        v = np.asarray(speed, dtype=float)
+        return real(v) + 1j * imag(v)
+
+
+def hunting_curve(model, speeds, torque: float = 0.0) -> HuntingCurve:
+    """:class:`HuntingCurve` of the inertial-frame model at ``speeds`` (m/s) and a constant
+    axle ``torque`` (N m), each eigenvalue the one nearest its neighbour's."""
+    from raildyn.scenarios import linear
+
+    speeds = np.sort(np.asarray(speeds, dtype=float))
+    if speeds.size < 2:
+        raise ParameterError("speeds", speeds, "need at least 2 speeds")
+    values, near = [], None
+    for v in speeds:
+        matrix = linear.linearise(model, v, torque=torque).matrix
+        near, _, _ = linear.hunting_eigenpair(matrix, near)
+        values.append(near)
+    return HuntingCurve(float(torque), speeds, np.array(values))
+
+
+def synthetic_oscillation(time, growth_rate, angular_frequency, phase: float = 0.0) -> np.ndarray:
+    """``y = exp(int sigma dt) sin(int omega dt + phase)``: an oscillation with the given
+    time-varying growth rate ``sigma`` (1/s) and angular frequency ``omega`` (rad/s)
+    sampled at ``time`` (s) (trapezoidal integrals from ``time[0]``, amplitude 1 there)."""
+    from scipy.integrate import cumulative_trapezoid
+
+    t = np.asarray(time, dtype=float)
+    log_amplitude = cumulative_trapezoid(np.asarray(growth_rate, dtype=float), t, initial=0.0)
+    angle = cumulative_trapezoid(np.asarray(angular_frequency, dtype=float), t, initial=0.0)
+    return np.exp(log_amplitude) * np.sin(angle + phase)
+
+
+def predicted_envelope_growth(time, speed, torque, curves, window_peaks: int = 6, phase=0.3):
+    """What :func:`raildyn.scenarios.summaries.envelope_growth` reads on the quasi-steady
+    linear prediction of a variable-speed run.
+
+    For a slowly varying speed and torque the hunting envelope grows at ``sigma(V(t),
+    T(t))``, the real part of the hunting eigenvalue at constant speed with that
+    torque, and turns at ``omega(V, T)`` (its imaginary part); the rate term of the
+    changing speed (:func:`raildyn.scenarios.linear.amplitude_drift`) is below 1e-3
+    1/s per m/s^2 for this model and left out. The synthetic
+    :func:`synthetic_oscillation` is read with the same estimator as the run, so its
+    window (``window_peaks`` half-cycle peaks) and its straddling of a torque step are
+    part of the prediction.
+
+    Parameters
+    ----------
+    time, speed, torque
+        The run's time (s), forward speed (m/s) and axle torque (N m) histories; every
+        torque value must be that of one of ``curves``.
+    curves
+        :class:`HuntingCurve` per torque.
+    """
+    from raildyn.scenarios.summaries import envelope_growth
+
+    t, v, torque = (np.asarray(x, dtype=float) for x in (time, speed, torque))
+    eigenvalue = np.full(t.size, np.nan + 0j)
+    for curve in curves:
+        here = torque == curve.torque
+        eigenvalue[here] = curve(v[here])
+    if np.isnan(eigenvalue.real).any():
+        missing = sorted(set(torque[np.isnan(eigenvalue.real)].tolist()))
+        raise ParameterError("torque", missing, "no hunting curve for these torques")
+    y = synthetic_oscillation(t, eigenvalue.real, eigenvalue.imag, phase)
+    return envelope_growth(t, y, v, window_peaks)
+
+
 __all__ = [
     "BisectionResult",
+    "HuntingCurve",
     "RampResult",
     "StabilityRun",
     "Trace",
     "bisection_critical_speed",
     "classify",
+    "hunting_curve",
     "inertial_runners",
+    "predicted_envelope_growth",
     "ramp_critical_speed",
+    "synthetic_oscillation",
     "tfr_runners",
 ]

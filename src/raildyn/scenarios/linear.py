@@ -322,7 +322,64 @@ class LinearModel:
     coordinates: tuple[str, ...]
 
 
-def linearise(model, speed: float | None = None, step: float = 1e-6) -> LinearModel:
+def _model_at(model, speed: float | None, torque: float | None):
+    """``model`` rebuilt at ``speed`` (m/s) and with a constant axle ``torque`` (N m) if
+    these differ from its own (``torque=None`` keeps the model's torque)."""
+    changes = {}
+    if speed is not None:
+        require_positive("speed", speed)
+        if model.constant_speed != float(speed):
+            changes["constant_speed"] = float(speed)
+    if torque is not None and (model.torque or 0.0) != float(torque):
+        changes["torque"] = float(torque) if torque != 0.0 else None
+    return model.rebuild(**changes) if changes else model
+
+
+def _jacobian(chart: SteadyRollingChart, x0: np.ndarray, step: float) -> np.ndarray:
+    """Central-difference Jacobian (16 x 16) of :meth:`SteadyRollingChart.reduced_rhs` at ``x0``."""
+    n = x0.size
+    matrix = np.empty((n, n))
+    for k in range(n):
+        dx = np.zeros(n)
+        dx[k] = step
+        matrix[:, k] = (chart.reduced_rhs(x0 + dx) - chart.reduced_rhs(x0 - dx)) / (2.0 * step)
+    return matrix
+
+
+def steady_rolling_offset(
+    chart: SteadyRollingChart, step: float = 1e-6, tolerance: float = 1e-9, max_iterations: int = 12
+) -> np.ndarray:
+    """Reduced state ``x0`` (16,) of steady rolling at constant speed under constant loads.
+
+    Without an axle torque the rolling state of :meth:`WheelsetInBogie.initial_state`
+    is steady (``x0 = 0``). With a constant torque ``T`` at constant speed the wheel
+    turns faster (traction) or slower (braking) than pure rolling until the
+    longitudinal creep forces balance it, ``F_x r = T`` (the prescribed speed takes
+    the net longitudinal force). ``x0`` solves ``p_ddot(x0) = 0`` with every rate of
+    ``p`` zero except the spin rate (the spin angle is cyclic and left at 0), by
+    Newton's method on the central-difference Jacobian.
+
+    Returns ``x0 = [p, p_dot - p_dot_ref]`` (m, rad, m/s, rad/s).
+    """
+    n = 2 * len(INDEPENDENT)
+    spin = len(INDEPENDENT) - 1  # the wheelset spin angle (cyclic)
+    unknown = np.array([k for k in range(n) if k != spin])
+    x0 = np.zeros(n)
+    for _ in range(max_iterations):
+        residual = chart.reduced_rhs(x0)[unknown]
+        if np.max(np.abs(residual)) <= tolerance:
+            return x0
+        jac = _jacobian(chart, x0, step)[np.ix_(unknown, unknown)]
+        x0[unknown] -= np.linalg.solve(jac, residual)
+    raise ConstraintError(
+        "steady rolling under the constant loads not found "
+        f"(residual {np.max(np.abs(residual)):.3g})"
+    )
+
+
+def linearise(
+    model, speed: float | None = None, step: float = 1e-6, torque: float | None = None
+) -> LinearModel:
     """Central-difference state matrix of the inertial-frame model about steady rolling.
 
     Parameters
@@ -334,24 +391,20 @@ def linearise(model, speed: float | None = None, step: float = 1e-6) -> LinearMo
         Forward speed (m/s); default the model's ``constant_speed``.
     step
         Perturbation of each reduced state entry (m, rad, m/s, rad/s).
+    torque
+        Constant axle torque (N m, positive drives; reacted on the bogie frame); the
+        matrix is then taken about steady rolling with that torque at constant speed
+        (:func:`steady_rolling_offset`: the creep forces' working point). ``None``
+        keeps the model's own torque (none for the reference model).
     """
-    if speed is not None:
-        require_positive("speed", speed)
-        if model.constant_speed != float(speed):
-            model = model.rebuild(constant_speed=float(speed))
     require_positive("step", step)
+    model = _model_at(model, speed, torque)
     chart = SteadyRollingChart(model)
-    n = 2 * len(INDEPENDENT)
-    zero = np.zeros(n)
-    base = chart.reduced_rhs(zero)
-    matrix = np.empty((n, n))
-    for k in range(n):
-        dx = zero.copy()
-        dx[k] = step
-        matrix[:, k] = (chart.reduced_rhs(dx) - chart.reduced_rhs(-dx)) / (2.0 * step)
+    x0 = np.zeros(2 * len(INDEPENDENT)) if model.torque is None else steady_rolling_offset(chart)
+    base = chart.reduced_rhs(x0)
     return LinearModel(
         speed=chart.speed,
-        matrix=matrix,
+        matrix=_jacobian(chart, x0, step),
         reference_acceleration=base[len(INDEPENDENT) :],
         coordinates=tuple(label for *_, label in INDEPENDENT),
     )
@@ -368,14 +421,15 @@ def _physical_eigen(matrix: np.ndarray):
     return values[keep], vectors[:, keep]
 
 
-def modes(model, speed: float | None = None) -> Modes:
+def modes(model, speed: float | None = None, torque: float | None = None) -> Modes:
     """Eigenvalues and mode shapes (displacement part) at ``speed`` (m/s).
 
     Returns :class:`raildyn.tfr.linear.Modes` (the same container as the TFR
     analysis, so that :meth:`Modes.hunting` picks the hunting mode the same way);
-    the structural zero of the cyclic spin angle is left out.
+    the structural zero of the cyclic spin angle is left out. ``torque`` (N m): a
+    constant axle torque at constant speed (:func:`linearise`).
     """
-    linear = linearise(model, speed)
+    linear = linearise(model, speed, torque=torque)
     values, vectors = _physical_eigen(linear.matrix)
     n = len(INDEPENDENT)
     keep = values.imag >= -1e-9 * np.maximum(1.0, np.abs(values))
@@ -387,13 +441,88 @@ def modes(model, speed: float | None = None) -> Modes:
     return Modes(linear.speed, values, shapes, linear.coordinates)
 
 
-def hunting_real_part(model, speed: float) -> float:
-    """Real part (1/s) of the least stable oscillatory eigenvalue at ``speed`` (m/s)."""
-    values, _ = _physical_eigen(linearise(model, speed).matrix)
+def hunting_real_part(model, speed: float, torque: float | None = None) -> float:
+    """Real part (1/s) of the least stable oscillatory eigenvalue at ``speed`` (m/s),
+    with a constant axle ``torque`` (N m) at constant speed if given."""
+    values, _ = _physical_eigen(linearise(model, speed, torque=torque).matrix)
     oscillatory = values[np.abs(values.imag) > 1e-6]
     if oscillatory.size == 0:
         raise ParameterError("speed", speed, "no oscillatory mode at this speed")
     return float(oscillatory.real.max())
+
+
+def hunting_eigenpair(matrix: np.ndarray, near: complex | None = None):
+    """Hunting eigenvalue, right and left eigenvectors (``w^H A = lambda w^H``) of
+    ``matrix``: the least stable oscillatory one, or the one nearest ``near``."""
+    from scipy.linalg import eig
+
+    values, left, right = eig(matrix, left=True, right=True)
+    oscillatory = np.nonzero(values.imag > 1e-6)[0]
+    if oscillatory.size == 0:
+        raise ParameterError("matrix", "", "no oscillatory mode")
+    if near is None:
+        # the kinematic mode: the most wheelset lateral motion, then the least damped
+        lateral = np.abs(right[0, oscillatory]) / np.linalg.norm(right[:, oscillatory], axis=0)
+        oscillatory = oscillatory[lateral > 0.5 * lateral.max()]
+        k = oscillatory[np.argmax(values[oscillatory].real)]
+    else:
+        k = oscillatory[np.argmin(np.abs(values[oscillatory] - near))]
+    return values[k], right[:, k] / right[0, k], left[:, k]
+
+
+@dataclass(frozen=True)
+class AmplitudeDrift:
+    """The hunting mode's growth rate at one speed and how it moves with the speed.
+
+    For ``x' = A(V(t)) x`` with ``V`` slowly varying, the mode ``x = c(t) v(V) e^{int
+    lambda dt}`` with its right eigenvector ``v`` scaled to a unit wheelset lateral
+    displacement has ``c'/c = -(w^H dv/dV) / (w^H v) dV/dt`` (``w`` the left
+    eigenvector; first-order multiple-scale/WKB averaging, e.g. Nayfeh, *Perturbation
+    Methods*, 1973, sec. 7.2; for ``x'' + omega(t)^2 x = 0`` it is the adiabatic
+    ``-omega'/(2 omega)``). So the envelope of the wheelset's lateral displacement
+    grows at ``d ln A/dt = sigma(V) + kappa(V) dV/dt``.
+
+    Attributes
+    ----------
+    speed
+        Speed (m/s).
+    eigenvalue
+        Hunting eigenvalue (1/s).
+    growth_rate
+        ``sigma = Re lambda`` (1/s).
+    speed_slope
+        ``d sigma / dV`` (1/m).
+    kappa
+        ``-Re((w^H dv/dV) / (w^H v))`` (s/m): extra growth rate per unit ``dV/dt``.
+    """
+
+    speed: float
+    eigenvalue: complex
+    growth_rate: float
+    speed_slope: float
+    kappa: float
+
+
+def drift_of(matrix_at, speed: float, step: float = 0.05) -> AmplitudeDrift:
+    """:class:`AmplitudeDrift` of the hunting mode of ``matrix_at(V)`` (a state matrix as a
+    function of the speed, first coordinate the wheelset lateral displacement) at
+    ``speed`` (m/s), by central differences of the eigenpair over ``speed +- step``."""
+    require_positive("step", step)
+    value, right, left = hunting_eigenpair(matrix_at(speed))
+    up, v_up, _ = hunting_eigenpair(matrix_at(speed + step), value)
+    down, v_down, _ = hunting_eigenpair(matrix_at(speed - step), value)
+    dv = (v_up - v_down) / (2.0 * step)
+    kappa = -float(np.real(np.vdot(left, dv) / np.vdot(left, right)))
+    slope = float((up.real - down.real) / (2.0 * step))
+    return AmplitudeDrift(float(speed), complex(value), float(value.real), slope, kappa)
+
+
+def amplitude_drift(
+    model, speed: float, torque: float | None = None, step: float = 0.05
+) -> AmplitudeDrift:
+    """:class:`AmplitudeDrift` of the inertial-frame model's hunting mode at ``speed``
+    (m/s) with a constant axle ``torque`` (N m) at constant speed (:func:`linearise`)."""
+    return drift_of(lambda v: linearise(model, v, torque=torque).matrix, speed, step)
 
 
 @dataclass(frozen=True)
@@ -459,10 +588,12 @@ def critical_speed(
     speed_range: tuple[float, float] = (5.0, 60.0),
     grid: int = 23,
     tolerance: float = 0.01,
+    torque: float | None = None,
 ) -> tuple[float | None, list[tuple[float, str]]]:
     """Linear critical speed (m/s): the onset above which the model stays unstable.
 
-    Scans ``grid`` speeds for sign changes of :func:`hunting_real_part` and
+    Scans ``grid`` speeds for sign changes of :func:`hunting_real_part` (with a
+    constant axle ``torque`` (N m) at constant speed if given) and
     refines each by Brent's method to ``tolerance`` (m/s). Returns the last
     onset (``None`` if the model is stable at the end of the range or has no
     onset in it) and every boundary ``(speed, "onset" | "recovery")``, as
@@ -471,7 +602,7 @@ def critical_speed(
     from raildyn.results.metrics import stability_boundaries
 
     boundaries = stability_boundaries(
-        lambda v: hunting_real_part(model, v), speed_range, grid, tolerance
+        lambda v: hunting_real_part(model, v, torque), speed_range, grid, tolerance
     )
     if not boundaries or boundaries[-1][1] != "onset":
         return None, boundaries
@@ -524,17 +655,22 @@ def plot_root_locus(locus: RootLocus, out=None, tfr_locus: RootLocus | None = No
 
 __all__ = [
     "INDEPENDENT",
+    "AmplitudeDrift",
     "LinearModel",
     "RootLocus",
     "SteadyRollingChart",
+    "amplitude_drift",
     "angles_zxy",
     "angular_velocity_bias",
     "angular_velocity_matrix",
     "critical_speed",
+    "drift_of",
+    "hunting_eigenpair",
     "hunting_real_part",
     "linearise",
     "modes",
     "plot_root_locus",
     "quaternion_zxy",
     "root_locus",
+    "steady_rolling_offset",
 ]

@@ -223,14 +223,22 @@ def envelope_growth_against_speed(results, start: float, window_peaks: int = 6) 
     window_peaks
         Peaks per local fit, >= 3.
     """
-    if int(window_peaks) < 3:
-        raise ParameterError("window_peaks", window_peaks, "must be >= 3")
     t_all = results.time
     window = t_all >= start
-    t = t_all[window]
     centre = float(results.attrs.get("disturbance_equilibrium", 0.0))
     y = results.series("wheelset lateral displacement")[window] - centre
     speed = results.series("forward speed")[window]
+    return envelope_growth(t_all[window], y, speed, window_peaks)
+
+
+def envelope_growth(time, signal, speed, window_peaks: int = 6) -> EnvelopeGrowth:
+    """:func:`envelope_growth_against_speed` on arrays: the half-cycle peaks of ``signal``
+    (about its zero) at ``time`` (s), the local slope of ``ln |peak|`` over
+    ``window_peaks`` successive peaks (1/s) against the mean ``speed`` (m/s) of
+    those peaks, and the speeds where it changes sign."""
+    if int(window_peaks) < 3:
+        raise ParameterError("window_peaks", window_peaks, "must be >= 3")
+    t, y, speed = (np.asarray(v, dtype=float) for v in (time, signal, speed))
     crossings = _zero_crossings(t, y)
     peak_t, peak_v, peak_a = [], [], []
     for a, b in itertools.pairwise(crossings):

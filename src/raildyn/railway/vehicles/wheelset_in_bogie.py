@@ -95,7 +95,7 @@ class WheelsetInBogie:
         model = wheelset_in_bogie(**options)
         running = {
             "constant_speed", "torque", "brake", "brake_regularisation_speed",
-            "multiplier_coupling", "compiled",
+            "multiplier_coupling", "compiled", "longitudinal_field",
         }  # fmt: skip
         if set(changes) <= running:
             model.static_pose = self.static_pose
@@ -250,6 +250,7 @@ def _assemble(
     compiled=True,
     brake=None,
     brake_regularisation_speed=BRAKE_REGULARISATION_SPEED,
+    longitudinal_field=0.0,
 ) -> WheelsetInBogie:
     contacts = wheelset_contacts(wheelset_profiles, track, irregularities)
     q_wheelset, surface = static_contact(contacts, lateral_shift)
@@ -292,7 +293,9 @@ def _assemble(
         constraints.append(
             PrescribedVelocity(wheelset, constant_speed, name="wheelset.constant_speed")
         )
-    forces = [Gravity(wheelset), Gravity(frame), *_suspension(parameters, wheelset, frame)]
+    field = np.array([longitudinal_field, 0.0, -GRAVITY])
+    forces = [Gravity(wheelset, field), Gravity(frame, field)]
+    forces += _suspension(parameters, wheelset, frame)
     axle_torque = None
     if torque is not None:
         axle_torque = AxisTorque(
@@ -378,6 +381,7 @@ def wheelset_in_bogie(
     torque: Callable[[float], float] | float | None = None,
     brake: Callable[[float], float] | float | None = None,
     brake_regularisation_speed: float = BRAKE_REGULARISATION_SPEED,
+    longitudinal_field: float = 0.0,
     irregularities: dict[Side, Irregularity] | None = None,
     multiplier_coupling: str = "fixed_point",
     compiled: bool = True,
@@ -410,6 +414,12 @@ def wheelset_in_bogie(
         ``omega_0`` (rad/s). The torque ``-T_max tanh(omega_rel / omega_0)`` opposes the
         wheelset's rotation relative to the bogie frame, which takes the reaction; unlike
         a negative ``torque`` it holds a locked wheel instead of turning it backwards.
+    longitudinal_field
+        A uniform body force per unit mass (m/s^2) along the track's x on the wheelset
+        and the frame, added to gravity: it accelerates the vehicle without an axle
+        torque (no traction creep beyond what the wheel's spin-up needs), to tell the
+        effect of a changing speed from that of the torque. The static equilibrium is
+        the one without it.
     irregularities
         Lateral irregularity per rail (:mod:`raildyn.railway.irregularities`).
     multiplier_coupling
@@ -431,6 +441,7 @@ def wheelset_in_bogie(
         "torque": torque,
         "brake": brake,
         "brake_regularisation_speed": brake_regularisation_speed,
+        "longitudinal_field": longitudinal_field,
         "irregularities": irregularities,
         "multiplier_coupling": multiplier_coupling,
         "compiled": compiled,
@@ -458,6 +469,7 @@ def wheelset_in_bogie(
         compiled=compiled,
         brake=brake,
         brake_regularisation_speed=brake_regularisation_speed,
+        longitudinal_field=float(longitudinal_field),
     )
     model.options = options
     return model

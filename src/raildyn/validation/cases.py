@@ -566,46 +566,104 @@ VARIABLE_SPEED_TORQUE = 5000.0  # N m, the thesis's traction/braking torque (Fig
 VARIABLE_SPEED_AT = 2.5  # s, when the torque is applied (thesis)
 
 
-def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, settings):
-    """A torque step at 2.5 s after a lateral bump; where the hunting envelope turns."""
-    from raildyn.scenarios import LateralBump, TorqueSequence, linear
-    from raildyn.scenarios.definitions import flange_contact_event
-    from raildyn.scenarios.summaries import envelope_growth_against_speed
-    from raildyn.simulation import events_of, simulate
+def creep_torque(torque: float) -> float:
+    """``F r0`` (N m) of the creep force ``F = M a`` that an axle ``torque`` (N m) transmits
+    while it accelerates the vehicle at ``a = T / (r0 (M + I_y / r0^2))`` (rigid rolling):
+    the rest of the torque spins the axle up. The linear model at constant speed with this
+    torque has the run's creep working point."""
+    return torque * TOTAL_MASS / (TOTAL_MASS + SPIN_INERTIA / R0**2)
 
-    case = CaseResult(name, title)
+
+def _variable_speed_run(initial_speed, torque, field, settings):
+    """A 2 mm bump, then the torque step at 2.5 s (or a longitudinal field from 0 s)."""
+    from raildyn.scenarios import LateralBump, TorqueSequence
+    from raildyn.scenarios.definitions import flange_contact_event
+    from raildyn.simulation import simulate
+
     amplitude, at, length = VARIABLE_SPEED_BUMP
     bump = LateralBump(amplitude, at=at, length=length)
     scenario = TorqueSequence(
         initial_speed, [(VARIABLE_SPEED_AT, 0.0), (VARIABLE_SPEED_AT, torque)], disturbance=bump
     )
-    model = _model()
+    model = _model() if field == 0.0 else _model().rebuild(longitudinal_field=field)
     flange = flange_contact_event(scenario.configure(model), bump)
-    results = simulate(
+    return simulate(
         model, scenario, settings.variable_speed_t_end,
         output_interval=settings.output_interval, events=[flange],
     )  # fmt: skip
+
+
+def _predicted_turns(results, start, torque_before, torque_after):
+    """The quasi-steady linear prediction of the run read by the run's own estimator
+    (:func:`raildyn.scenarios.critical_speed.predicted_envelope_growth`), the hunting
+    curves used and the linear onsets of the torque after the step."""
+    from raildyn.results.metrics import stability_boundaries
+    from raildyn.scenarios.critical_speed import hunting_curve, predicted_envelope_growth
+
+    constant = wheelset_in_bogie_constant()
+    t = results.time
+    window = t >= start
+    t, v = t[window], results.series("forward_speed")[window]
+    history = np.where(t >= VARIABLE_SPEED_AT, torque_after, torque_before)
+    grid = np.arange(17.0, np.ceil(v.max()) + 1.5, 1.0)  # below the onset under traction
+    curves = [hunting_curve(constant, grid, torque_after)]
+    if torque_before != torque_after:
+        v0 = float(v[0])
+        curves.append(hunting_curve(constant, [v0 - 0.5, v0, v0 + 0.5], torque_before))
+    predicted = predicted_envelope_growth(t, v, history, curves)
+    onsets = stability_boundaries(
+        lambda speed: float(curves[0](speed).real), (grid[0], grid[-1]), grid.size, 0.005
+    )
+    return predicted, curves, onsets
+
+
+def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, settings, field=0.0):
+    """A torque step at 2.5 s (or a longitudinal field, no torque) after a lateral bump;
+    where the hunting envelope turns, and where the linear model predicts it."""
+    from raildyn.scenarios import linear
+    from raildyn.scenarios.summaries import envelope_growth_against_speed
+    from raildyn.simulation import events_of
+
+    case = CaseResult(name, title)
+    amplitude, at, length = VARIABLE_SPEED_BUMP
+    results = _variable_speed_run(initial_speed, torque, field, settings)
     case.simulated_time = float(results.time[-1])
-    growth = envelope_growth_against_speed(results, (at + length) / initial_speed)
+    start = (at + length) / initial_speed
+    growth = envelope_growth_against_speed(results, start)
     turns = [(v, kind) for v, kind in growth.turning_speeds if kind == turn_kind]
     ending = [f"{n} at {t:.3f} s" for n, t in events_of(results)] or ["the end time"]
     speed_end = float(results.series("forward_speed")[-1])
     constant = wheelset_in_bogie_constant()
     vc, _ = linear.critical_speed(constant, (18.0, 30.0), grid=7)
-    lo, hi = (
-        float(np.min(growth.speed, initial=initial_speed)),
-        float(np.max(growth.speed, initial=initial_speed)),
-    )
-    linear_speeds = np.linspace(lo, hi, 7)
-    linear_rates = np.array([linear.hunting_real_part(constant, v) for v in linear_speeds])
+    if field == 0.0:
+        working = creep_torque(torque)
+        before = 0.0
+        drive = f"{torque:+g} N m from {VARIABLE_SPEED_AT:g} s"
+        working_note = f"creep torque F r0 = M a r0 = {working:+.0f} N m after the step"
+    else:
+        acceleration = field * TOTAL_MASS / (TOTAL_MASS + SPIN_INERTIA / R0**2)
+        working = before = -SPIN_INERTIA * acceleration / R0
+        drive = f"no torque, a longitudinal field of {field:+.4f} m/s^2 on every body"
+        working_note = f"creep torque of the axle's spin-up -I_y a / r0 = {working:+.0f} N m"
+    predicted, curves, onsets = _predicted_turns(results, start, before, working)
+    predicted_turns = [v for v, kind in predicted.turning_speeds if kind == turn_kind]
+    onset_note = ", ".join(f"{v:.2f} m/s ({k})" for v, k in onsets) or "none in 17-33 m/s"
     all_turns = ", ".join(f"{v:.2f} m/s ({k})" for v, k in growth.turning_speeds) or "none"
     case.quantities[f"hunting_turn_{key}_ms"] = Quantity(
         turns[0][0] if turns else None, "m/s",
-        f"{initial_speed:g} m/s, {torque:+g} N m from {VARIABLE_SPEED_AT:g} s after a "
+        f"from {initial_speed:g} m/s, {drive}, after a "
         f"{amplitude * 1e3:g} mm lateral bump: speed where the local slope of ln|peak| "
         f"(6 half-cycle peaks per fit) turns {turn_kind.replace('->', ' to ')}; all sign "
         f"changes: {all_turns}; linear critical speed at constant speed without torque "
         f"{vc:.2f} m/s; run ended by {', '.join(ending)} at {speed_end:.2f} m/s",
+    )  # fmt: skip
+    case.quantities[f"hunting_turn_{key}_predicted_ms"] = Quantity(
+        predicted_turns[0] if predicted_turns else None, "m/s",
+        f"the same estimator on exp(int sigma dt) sin(int omega dt), sigma + i omega the "
+        f"linear model's hunting eigenvalue at constant speed with the run's {working_note} "
+        f"(0 N m before it), along the run's speed history; linear onset with that torque: "
+        f"{onset_note}",
+        model="inertial frame, linear",
     )  # fmt: skip
     if growth.peak_time.size >= 2:
         half_periods = np.diff(growth.peak_time)
@@ -629,13 +687,14 @@ def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, set
                                                           strict=True)
         )
     )  # fmt: skip
-    offset = np.interp(growth.speed, linear_speeds, linear_rates) - growth.growth_rate
+    offset = curves[0](growth.speed).real - growth.growth_rate
     case.notes.append(
-        f"linear growth rate at constant speed minus the envelope's: mean {np.mean(offset):+.4f}"
-        f" 1/s (acceleration {torque / R0 / (TOTAL_MASS + SPIN_INERTIA / R0**2):+.3f} m/s^2)"
+        f"linear growth rate at constant speed with the creep torque {working:+.0f} N m minus "
+        f"the envelope's: mean {np.mean(offset):+.4f} 1/s, rms {np.sqrt(np.mean(offset**2)):.4f}"
+        " 1/s"
     )
     case.figures.append(_plot_envelope(
-        results, growth, vc, out / f"{name}.png", title, (linear_speeds, linear_rates)
+        results, growth, vc, out / f"{name}.png", title, curves[0], predicted
     ))  # fmt: skip
     return case
 
@@ -647,9 +706,10 @@ def wheelset_in_bogie_constant():
     return wheelset_in_bogie(constant_speed=15.0)
 
 
-def _plot_envelope(results, growth, critical_speed, out: Path, title: str, linear_rates) -> Path:
-    """Lateral displacement against speed, and the envelope's growth rate against speed
-    with the linear hunting eigenvalue's real part."""
+def _plot_envelope(results, growth, critical_speed, out: Path, title: str, curve, predicted):
+    """Lateral displacement against speed; the envelope's growth rate against speed with
+    the linear hunting eigenvalue's real part (with the run's creep torque) and what the
+    estimator reads on the linear prediction."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -665,17 +725,24 @@ def _plot_envelope(results, growth, critical_speed, out: Path, title: str, linea
     top.set_ylabel("wheelset lateral (mm)")
     top.set_title(title + " (cf. Figs. 4.24-4.26)", fontsize=9)
     bottom.plot(growth.speed, growth.growth_rate, "o-", ms=3, label="d ln A / dt, simulation")
-    bottom.plot(*linear_rates, "g^-", ms=4, lw=0.8, label="linear, constant speed, no torque")
+    bottom.plot(predicted.speed, predicted.growth_rate, "k--", lw=1.0,
+                label="estimator on the linear prediction")  # fmt: skip
+    speeds = np.linspace(curve.speeds[0], curve.speeds[-1], 200)
+    bottom.plot(speeds, curve(speeds).real, "g-", lw=0.8,
+                label=f"linear, constant speed, {curve.torque:+.0f} N m")  # fmt: skip
     bottom.axhline(0.0, color="k", lw=0.6)
     if critical_speed is not None:
         for axes in (top, bottom):
-            axes.axvline(critical_speed, color="g", lw=0.8, ls="--",
-                         label="linear critical speed")  # fmt: skip
+            axes.axvline(critical_speed, color="g", lw=0.8, ls=":",
+                         label="linear critical speed, no torque")  # fmt: skip
+    lo, hi = np.min(growth.speed, initial=curve.speeds[-1]), np.max(growth.speed, initial=0.0)
+    for axes in (top, bottom):
+        axes.set_xlim(min(lo, critical_speed or lo) - 1.0, max(hi, critical_speed or hi) + 1.0)
     bottom.set_xlabel("forward speed (m/s)")
     bottom.set_ylabel("envelope growth rate (1/s)")
     for axes in (top, bottom):
         axes.grid(True, alpha=0.3)
-        axes.legend(fontsize=8)
+        axes.legend(fontsize=7)
     figure.tight_layout()
     return save_figure(figure, out)
 
@@ -694,6 +761,97 @@ def case_hunting_turn_traction(out: Path, settings: Settings) -> CaseResult:
     )  # fmt: skip
 
 
+def case_hunting_turn_no_torque(out: Path, settings: Settings) -> CaseResult:
+    """The two variable-speed runs with the same acceleration and no axle torque: a
+    longitudinal field ``T / (r0 M)`` on every body (the vehicle accelerates at the torque
+    runs' rate; the only creep force is the axle's spin-up)."""
+    field = VARIABLE_SPEED_TORQUE / (R0 * TOTAL_MASS)  # m/s^2
+    acceleration = field * TOTAL_MASS / (TOTAL_MASS + SPIN_INERTIA / R0**2)
+    case = CaseResult(
+        "hunting_turn_no_torque", "The variable-speed runs without a torque (speed change alone)"
+    )
+    for sign, key, kind, speed_at_step in (
+        (-1.0, "braking_no_torque", "growing->decaying", 32.0),
+        (1.0, "traction_no_torque", "decaying->growing", 20.0),
+    ):
+        initial = round(speed_at_step - sign * acceleration * VARIABLE_SPEED_AT, 1)
+        title = f"No torque, {sign * acceleration:+.3f} m/s^2 from {initial:g} m/s"
+        part = _variable_speed(
+            f"hunting_turn_{key}", title, initial, 0.0, key, kind, out, settings, sign * field
+        )
+        case.quantities.update(part.quantities)
+        case.figures += part.figures
+        case.notes += part.notes
+        case.simulated_time += part.simulated_time
+    return case
+
+
+def case_critical_speed_torque(out: Path, settings: Settings) -> CaseResult:
+    """Linear critical speed at constant speed against a constant axle torque, with Polach's
+    and with Kalker's linear creep law; the rate term of a changing speed."""
+    from raildyn.railway.vehicles import wheelset_in_bogie
+    from raildyn.scenarios import linear
+
+    case = CaseResult("critical_speed_torque", "Linear critical speed against the axle torque")
+    torques = np.array([-1.0, -0.5, 0.0, 0.5, 1.0]) * VARIABLE_SPEED_TORQUE
+    found = {}
+    for law in ("polach", "kalker_linear"):
+        model = wheelset_in_bogie(constant_speed=22.0, creep_model=law)
+        found[law] = [linear.critical_speed(model, (15.0, 31.0), 9, torque=t)[0] for t in torques]
+    polach, kalker = found["polach"], found["kalker_linear"]
+    for sign, k in (("plus", -1), ("minus", 0)):
+        case.quantities[f"critical_speed_linear_torque_{sign}_ms"] = Quantity(
+            polach[k], "m/s",
+            f"hunting eigenvalue's onset at constant speed, steady rolling with "
+            f"{torques[k]:+g} N m on the axle (the prescribed speed takes the force), Polach; "
+            f"Kalker linear: {kalker[k]:.2f} m/s; without torque {polach[2]:.2f} m/s "
+            f"(Kalker linear {kalker[2]:.2f} m/s)",
+            model="inertial frame, linear",
+        )  # fmt: skip
+        case.quantities[f"critical_speed_linear_kalker_torque_{sign}_ms"] = Quantity(
+            kalker[k], "m/s", "as critical_speed_linear_torque_*, Kalker's linear creep law",
+            model="inertial frame, linear",
+        )  # fmt: skip
+    case.notes.append(
+        "critical speed (m/s) against torque (N m): "
+        + ", ".join(
+            f"{t:+g}: Polach {p:.2f}, Kalker linear {q:.2f}"
+            for t, p, q in zip(torques, polach, kalker, strict=True)
+        )
+    )
+    drift = linear.amplitude_drift(wheelset_in_bogie(constant_speed=22.6), float(polach[2]))
+    case.quantities["hunting_rate_term_kappa_sm"] = Quantity(
+        drift.kappa, "s/m",
+        f"d ln A/dt = sigma(V) + kappa dV/dt at {drift.speed:.2f} m/s without torque (WKB with "
+        f"the left eigenvector); d sigma/dV there {drift.speed_slope:.4f} 1/m, so 1 m/s^2 "
+        f"moves the turn by {-drift.kappa / drift.speed_slope:+.3f} m/s",
+        model="inertial frame, linear",
+    )  # fmt: skip
+    case.figures.append(_plot_critical_speed_torque(torques, polach, kalker, out))
+    return case
+
+
+def _plot_critical_speed_torque(torques, polach, kalker, out: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from raildyn.results.plots import save_figure
+
+    figure = Figure(figsize=(5.5, 3.6))
+    axes = figure.add_subplot(1, 1, 1)
+    axes.plot(torques, polach, "o-", label="Polach")
+    axes.plot(torques, kalker, "s--", label="Kalker linear")
+    axes.set_xlabel("axle torque at constant speed (N m)")
+    axes.set_ylabel("linear critical speed (m/s)")
+    axes.set_title("Hunting onset against the traction/braking torque", fontsize=9)
+    axes.grid(True, alpha=0.3)
+    axes.legend(fontsize=8)
+    figure.tight_layout()
+    return save_figure(figure, out / "critical_speed_torque.png")
+
+
 CASES: dict[str, Callable[[Path, Settings], CaseResult]] = {
     "conicity": case_conicity,
     "linear": case_linear,
@@ -706,6 +864,8 @@ CASES: dict[str, Callable[[Path, Settings], CaseResult]] = {
     "heavy_braking_mu01": case_heavy_braking_01,
     "hunting_turn_braking": case_hunting_turn_braking,
     "hunting_turn_traction": case_hunting_turn_traction,
+    "hunting_turn_no_torque": case_hunting_turn_no_torque,
+    "critical_speed_torque": case_critical_speed_torque,
 }
 
 

@@ -59,7 +59,7 @@ def test_slowly_varying_oscillator_amplitude_follows_the_adiabatic_invariant():
         return 2 * np.pi * (start_speed + acceleration * t) / WAVELENGTH
 
     def rhs(t, x):
-        return [x[1], -omega(t) ** 2 * x[0]]
+        return [x[1], -(omega(t) ** 2) * x[0]]
 
     t = np.arange(0.0, 12.0, 0.005)
     sol = solve_ivp(rhs, (0.0, t[-1]), [0.0, 1.0], t_eval=t, rtol=1e-10, atol=1e-12)

@@ -660,8 +660,9 @@ def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, set
     case.quantities[f"hunting_turn_{key}_predicted_ms"] = Quantity(
         predicted_turns[0] if predicted_turns else None, "m/s",
         f"the same estimator on exp(int sigma dt) sin(int omega dt), sigma + i omega the "
-        f"linear model's hunting eigenvalue at constant speed with the run's {working_note} "
-        f"(0 N m before it), along the run's speed history; linear onset with that torque: "
+        f"linear model's hunting eigenvalue at constant speed with the run's {working_note}"
+        f"{' (0 N m before it)' if field == 0.0 else ''}, along the run's speed history; "
+        f"linear onset with that torque: "
         f"{onset_note}",
         model="inertial frame, linear",
     )  # fmt: skip

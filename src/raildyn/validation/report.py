@@ -42,19 +42,28 @@ SKID = (
 """What happens after the wheel lock (the heavy-braking cases)."""
 
 HUNTING_TURN = (
-    "For a slowly varying speed d ln A/dt = sigma(V(t)) (sigma: real part of the hunting "
-    "eigenvalue), so the envelope turns where sigma vanishes; the stand-in's linear "
-    "critical speed is 22.61 m/s (critical_speed_linear_ms), so both turns lie near it, not "
-    "near the thesis's 27 m/s (its LW2 profile). Measured: braking turns at 25.15 m/s, "
-    "traction at 20.38 m/s: about 2.4 m/s on either side of 22.61; near the turns the "
-    "envelope's growth rate is the linear model's plus about 0.057 s/m times the "
-    "acceleration (over the whole runs: 0.058 1/s below it braking, 0.094 1/s above it in "
-    "traction, rising with speed and amplitude; the linear rate is drawn in the figures) "
-    "(at -0.5 m/s^2, 2500 N m, the braking turn is at 23.74 m/s, half the shift; the ramp "
-    "case at -0.25 m/s^2 is 0.4 m/s above). Tested and ruled out: the torque's reaction on "
-    "the frame (reacting it on ground gives 25.15 m/s again). The cause is not established; "
-    "the turning speed of a run with a torque is not the constant-speed critical speed. The "
-    "frequency falls with speed as the thesis says (V over a wavelength of about 13.9 m)."
+    "The turn is where the hunting growth rate at the run's creep working point vanishes, "
+    "not where the torque-free one does. An axle torque T that accelerates the vehicle "
+    "transmits the creep force M a (torque M a r0 = 0.948 T, the rest spins the axle up); "
+    "at constant speed with that torque the linear model's hunting eigenvalue moves by "
+    "about +-0.07 1/s (traction destabilises, braking stabilises), so its onset moves from "
+    "22.61 m/s to 25.15 m/s under -4738 N m and to 19.10 m/s under +4738 N m "
+    "(critical_speed_linear_torque_*: 25.33 and 18.89 m/s at +-5000 N m). Braking from 32 "
+    "m/s the envelope therefore turns at 25.15 m/s; in traction from 20 m/s the hunting "
+    "grows as soon as the torque is on (20 m/s is above 19.10 m/s) and the 20.38 m/s "
+    "reported is where the estimator's 6-peak window leaves the torque step (the same "
+    "estimator on the linear prediction reads 20.40 m/s: hunting_turn_*_predicted_ms). The "
+    "speed change itself does almost nothing: with the same acceleration and no torque "
+    "(hunting_turn_*_no_torque_ms) the turns are within 0.3 m/s of 22.61 m/s, and the WKB "
+    "rate term is -0.0004 s/m (hunting_rate_term_kappa_sm): hunting has a fixed wavelength, "
+    "so its amplitude does not follow the omega^-1/2 of a mass-spring oscillator. Kalker's "
+    "linear law (no saturation) moves the onset by -1.0/+1.1 m/s at +-5000 N m: the "
+    "kinematic part (the slip direction turns with the wheel, so the traction force has a "
+    "lateral component T/r0 psi in phase with the lateral velocity); Polach's law triples "
+    "it (mostly through the spin creepage, which couples the longitudinal and lateral "
+    "forces at the saturated working point). The thesis's 27 m/s belongs to its LW2 "
+    "profile; the frequency falls with "
+    "speed as it says (V over a wavelength of about 13.9 m)."
 )
 """Why the variable-speed turns lie where they do."""
 
@@ -147,6 +156,19 @@ EXPLANATIONS = {
     ),
     "hunting_turn_braking_ms": HUNTING_TURN,
     "hunting_turn_traction_ms": HUNTING_TURN,
+    "hunting_turn_braking_predicted_ms": HUNTING_TURN,
+    "hunting_turn_traction_predicted_ms": HUNTING_TURN,
+    "critical_speed_linear_torque_plus_ms": HUNTING_TURN,
+    "critical_speed_linear_torque_minus_ms": HUNTING_TURN,
+    "hunting_turn_braking_no_torque_ms": (
+        "A longitudinal field T / (r0 M) on every body gives the torque runs' acceleration "
+        "without their creep force; the wheel's spin-up needs a creep torque -I_y a / r0 "
+        "(+-262 N m, opposite to the acceleration), whose own linear onset (22.29 m/s at "
+        "+262, 22.60 m/s at -262 N m with Polach) the turns follow."
+    ),
+    "hunting_turn_traction_no_torque_ms": (
+        "See hunting_turn_braking_no_torque_ms: the speed change alone does not move the turn."
+    ),
 }
 
 

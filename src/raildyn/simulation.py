@@ -291,6 +291,7 @@ def _results(
     time, states, multipliers = run.arrays()
     time = _on_grid(time, output_interval)
     variables = derived_outputs(model, time, states, multipliers, torque=scenario.torque)
+    variables["rail_lateral_displacement"] = _rail_shifts(model, states, variables)
     attrs: dict[str, Any] = {
         "events": "; ".join(f"{name}@{t:.12g}" for name, t in run.events),
         "integrator_steps": int(run.steps),
@@ -301,10 +302,34 @@ def _results(
     if disturbance is not None:
         attrs["disturbance_position"] = float(disturbance.at)
         attrs["disturbance_equilibrium"] = float(disturbance.equilibrium)
+    if hasattr(model, "track") and hasattr(model, "wheelset_profiles"):
+        from raildyn.results.cross_section import cross_section_attrs
+
+        attrs |= cross_section_attrs(model.track, model.wheelset_profiles)  # for animations
     return Results.from_arrays(
         time, variables, model=model.describe(), scenario=scenario.describe(), attrs=attrs,
         failure=failure,
     )  # fmt: skip
+
+
+def _rail_shifts(model, states: np.ndarray, variables) -> np.ndarray:
+    """Lateral shift (m) of each contact's rail at its contact point, ``(time, contact)``.
+
+    The rail of a side is moved by its irregularity ``d(x)`` (m) at the contact
+    point's ``x``: the wheelset centre's ``x`` plus the contact's longitudinal position.
+    """
+    from raildyn.conventions import SIDES
+
+    shifts = np.zeros((states.shape[0], len(SIDES)))
+    irregularities = getattr(model, "irregularities", None) or {}
+    if not irregularities or "contact_longitudinal_position" not in variables:
+        return shifts
+    x_centre = states[:, model.coordinates("wheelset").start]
+    along = np.asarray(variables["contact_longitudinal_position"], dtype=float)
+    for j, side in enumerate(SIDES):
+        if side in irregularities:
+            shifts[:, j] = irregularities[side](x_centre + along[:, j])
+    return shifts
 
 
 def events_of(results: Results) -> list[tuple[str, float]]:

@@ -25,6 +25,9 @@ DEFAULT_T_END = 10.0
 DEMO_SPEED = 15.0
 """Forward speed (m/s) of the demo run (the thesis's first case)."""
 
+#: The demo's animation: few frames at a small resolution, so that it takes seconds.
+DEMO_ANIMATION = {"fps": 5.0, "max_frames": 30, "dpi": 50}
+
 DEMO_PLOTS = (
     "wheelset lateral displacement",
     "bogie frame lateral displacement",
@@ -94,11 +97,16 @@ def demo(
     progress: Annotated[
         bool, typer.Option("--progress/--no-progress", help="Show a progress bar.")
     ] = True,
+    no_animation: Annotated[
+        bool,
+        typer.Option("--no-animation", help="Skip dynamics/animation.gif (30 frames, seconds)."),
+    ] = False,
 ) -> None:
     """Run the reference case (thesis ch. 4) at 15 m/s over a 5 mm lateral kink at 20 m.
 
     Writes dynamics/results.nc and .csv, plots of the lateral motion and the contact
-    forces against distance, the reference profiles and their contact geometry.
+    forces against distance, an animation of the wheelset on its rails, the
+    reference profiles and their contact geometry.
     """
     from raildyn.cli.dynamics_cmd import EXIT_INTERRUPTED, progress_bar
     from raildyn.simulation import INTERRUPTED
@@ -106,6 +114,9 @@ def demo(
     try:
         with progress_bar(progress) as callback:
             results, written = demo_run(out, t_end, progress=callback)
+        if not no_animation and len(results) > 1:
+            gif = out / "dynamics" / "animation.gif"
+            written.append(results.animate(gif, progress=progress, **DEMO_ANIMATION))
         written += demo_outputs(out)
     except RaildynError as exc:
         typer.echo(f"error: {exc}", err=True)

@@ -360,3 +360,14 @@ class Results:
         from raildyn.results.plots import plot_variable
 
         return plot_variable(self, name, x=x, out=out, contact=contact)
+
+    def animate(self, out: str | os.PathLike, **options) -> Path:
+        """Write an animation of the wheelset on its rails to ``out`` (``.gif`` or ``.mp4``).
+
+        The options (``fps``, ``playback``, ``max_frames``, ``exaggeration``, ``dpi``,
+        ``progress``) are those of :func:`raildyn.results.animation.animate`.
+        Returns the path written.
+        """
+        from raildyn.results.animation import animate
+
+        return animate(self, out, **options)

@@ -303,6 +303,15 @@ VARIABLES: tuple[Variable, ...] = (
         required=False,
     ),
     _v(
+        "rail_lateral_displacement",
+        "rail lateral displacement",
+        "m",
+        "Lateral (y, positive left) shift of the rail of each contact from its nominal place, "
+        "at the contact point (track irregularities and disturbances such as a kink).",
+        CONTACT_DIMS,
+        required=False,
+    ),
+    _v(
         "spin_creep_moment",
         "spin creep moment",
         "N m",

@@ -140,7 +140,8 @@ def csv_table(dataset: xr.Dataset) -> tuple[list[str], np.ndarray]:
 def write_csv(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
     """Write ``dataset`` as a CSV table at ``path``, atomically.
 
-    The first lines are comments (``#``) with the dataset attributes, then one
+    The first lines are comments (``#``) with the dataset's scalar attributes (array
+    attributes, such as the sampled profiles, are in the netCDF file only), then one
     header line (names carry the SI unit, see :func:`csv_table`), then one row
     per output time, numbers in ``repr`` precision (17 significant digits).
     """
@@ -149,7 +150,7 @@ def write_csv(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
     def write(tmp: Path) -> None:
         with open(tmp, "w", encoding="utf-8", newline="\n") as handle:
             for key, value in dataset.attrs.items():
-                if value is None:
+                if value is None or np.ndim(value) > 0:  # arrays (profiles): netCDF only
                     continue
                 text = " ".join(str(value).split())  # one line per attribute
                 handle.write(f"# {key}: {text}\n")

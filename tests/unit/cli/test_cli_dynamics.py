@@ -105,7 +105,8 @@ def test_demo_short_run(tmp_path):
     result = runner.invoke(app, ["demo", "--out", str(out), "--t-end", "0.05", "--no-progress"])
     assert result.exit_code == 0, result.output
     dynamics = out / "dynamics"
-    for name in ("results.nc", "results.csv", "overview.png", "wheelset_lateral_displacement.png"):
+    written = ("results.nc", "results.csv", "overview.png", "wheelset_lateral_displacement.png")
+    for name in (*written, "animation.gif"):
         assert (dynamics / name).is_file(), name
     assert (out / "geometry" / "summary.json").is_file()
     results = Results.from_netcdf(dynamics / "results.nc")

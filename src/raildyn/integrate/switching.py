@@ -3,7 +3,7 @@
 Why
     The creep forces make the reference model stiff in proportion to 1/V (the
     spin mode relaxes at ``(f11,R + f11,L) r0^2 / (V I_yy)``, docs/performance.md):
-    at running speeds DOP853's step is set by accuracy (h |lambda| ~ 3 at 15 m/s),
+    at running speeds DOP853's step is set by accuracy (``h |lambda| ~ 3`` at 15 m/s),
     near standstill by stability (75 078 steps to brake from 0.25 m/s to rest,
     Radau 527, BDF 563; ``benchmarks/bench_integrators.py``). At 15 m/s Radau and
     BDF are 5-7 times slower than DOP853.

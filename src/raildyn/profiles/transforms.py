@@ -17,7 +17,7 @@ from raildyn.errors import ParameterError, ProfileError
 from raildyn.profiles.profile import Profile, ProfileKind
 
 WHEEL_MAX_SLOPE = 5.0
-"""Steepest slope |df/du| kept on a wheel (78.7 deg).
+"""Steepest slope ``|df/du|`` kept on a wheel (78.7 deg).
 
 The flange back of a wheel is vertical and so cannot be a function ``f(u)``;
 the profile ends where the slope first exceeds this value on the back of the
@@ -27,7 +27,7 @@ part that is cut off.
 """
 
 RAIL_MAX_SLOPE = 60.0
-"""Steepest slope |df/du| kept on a rail (89 deg); beyond it the gauge face is cut."""
+"""Steepest slope ``|df/du|`` kept on a rail (89 deg); beyond it the gauge face is cut."""
 
 RAIL_MAX_DEPTH = 0.020
 """Depth (m) below the top of the head to which rail points are kept.

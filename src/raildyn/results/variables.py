@@ -107,6 +107,7 @@ DISTANCE = _v(
     "Distance travelled along the track by the wheelset centre since the start of the run.",
 )
 
+#: Every output variable, in the order the files list them.
 VARIABLES: tuple[Variable, ...] = (
     DISTANCE,
     _v(

@@ -2,7 +2,7 @@
 
 A file is never seen half-written: each writer writes a temporary file in the
 destination folder (same file system, so the rename is atomic), flushes and
-``fsync``s it, then ``os.replace``s it onto the destination and ``fsync``s the
+syncs it (``fsync``), then renames it onto the destination (``os.replace``) and syncs the
 folder so that the rename itself survives a crash (POSIX). If anything fails on
 the way, the temporary file is removed and an existing destination is left as
 it was.

@@ -1,10 +1,10 @@
 """Scenario objects: what drives a run of a vehicle model (speed, torque, disturbance).
 
 A scenario is kept apart from the model (as PyBaMM keeps the experiment apart
-from the model): :meth:`configure` returns a copy of the model with the running
+from the model): ``configure`` returns a copy of the model with the running
 conditions of the scenario (prescribed speed or axle torque, track irregularity,
-friction), :attr:`initial_speed` is the forward speed (m/s) of the initial
-state, and :meth:`events` lists the event functions the run should watch.
+friction), ``initial_speed`` is the forward speed (m/s) of the initial
+state, and ``events`` lists the event functions the run should watch.
 
 Disturbances are lateral track alignment irregularities: both rails move
 together by the same ``d(x)`` (:mod:`raildyn.railway.irregularities`).

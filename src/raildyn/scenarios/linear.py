@@ -311,7 +311,7 @@ class LinearModel:
         independent coordinates :data:`INDEPENDENT` (m, rad).
     reference_acceleration
         ``p_ddot`` at the reference state (m/s^2, rad/s^2): how far the rolling
-        state of :meth:`initial_state` is from steady (0 for an exact equilibrium).
+        state of the model's ``initial_state`` is from steady (0 for an exact equilibrium).
     coordinates
         Labels of ``p``.
     """

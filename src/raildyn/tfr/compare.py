@@ -135,6 +135,7 @@ class Comparison:
         return rows
 
 
+#: Unit of each comparison metric (SI).
 METRIC_UNITS = {
     "wavelength": "m",
     "frequency": "Hz",

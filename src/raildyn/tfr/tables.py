@@ -360,9 +360,9 @@ def table_from_geometry(
 ) -> ContactTable:
     """Contact table from the rigid contact geometry of real profiles.
 
-    For each lateral shift on a uniform grid, :meth:`raildyn.contact.geometry.
-    ContactGeometry.sweep` gives the contact points, rolling radii, contact angles,
-    wheelset roll and curvatures; the Hertz ellipse
+    For each lateral shift on a uniform grid,
+    :meth:`raildyn.contact.geometry.ContactGeometry.sweep` gives the contact points,
+    rolling radii, contact angles, wheelset roll and curvatures; the Hertz ellipse
     (:func:`raildyn.contact.normal.hertz_contact`) is computed for the normal force
     ``N = Q / cos(delta)`` of a wheel carrying the static vertical load ``Q``, and
     Kalker's coefficients (:func:`raildyn.contact.kalker.kalker_coefficients`) for

@@ -20,6 +20,7 @@ class Published:
     source: str
 
 
+#: The thesis's published values, by quantity name.
 PUBLISHED: dict[str, Published] = {
     "conicity": Published("-", 0.054, 0.049, "equivalent conicity from the Klingel wavelength"),
     "wavelength_15ms_m": Published("m", 13.25, 14.0, "15 m/s after a lateral disturbance"),

@@ -18,6 +18,7 @@ from raildyn.contact.creepage import Creepage
 from raildyn.contact.normal import ContactEllipse, Material
 from raildyn.errors import ContactError
 
+#: Names of the creepage sweeps of :func:`creep_curves`.
 SWEEPS = ("longitudinal", "lateral", "spin")
 
 

@@ -2,13 +2,13 @@
 
 :func:`read_profile` dispatches on the extension:
 
-=====================  ==========================================  ===========
-extension              format                                      kind
-=====================  ==========================================  ===========
+=====================  ============================================  =============
+extension              format                                        kind
+=====================  ============================================  =============
 ``.ban`` / ``.whl``    MiniProf (``Key=Value`` or old ``MINIPROF``)  rail / wheel
-``.prr`` / ``.prw``    SIMPACK (header, spline, point blocks)      from ``type``
-anything else          plain two columns (text, CSV, ``.dat``)     argument
-=====================  ==========================================  ===========
+``.prr`` / ``.prw``    SIMPACK (header, spline, point blocks)        from ``type``
+anything else          plain two columns (text, CSV, ``.dat``)       argument
+=====================  ============================================  =============
 
 Every reader converts to the internal convention (SI, u outwards, f up or
 radius increase; :mod:`raildyn.conventions`) and says in its docstring what it

@@ -37,6 +37,7 @@ from raildyn.results.cross_section import (
     curve_normal,
     missing_attrs,
     place,
+    required_attrs,
 )
 from raildyn.results.variables import CONTACTS
 
@@ -88,7 +89,9 @@ def check_animatable(results, source: str = "results") -> CrossSection:
     if variables:
         reasons.append("variables " + ", ".join(variables))
     if attrs:
-        reasons.append("attributes " + ", ".join(attrs))
+        every = len(attrs) == len(required_attrs())
+        listed = "cross_section_* (profiles and their placement)" if every else ", ".join(attrs)
+        reasons.append("attributes " + listed)
     if reasons:
         raise ParameterError(
             source,

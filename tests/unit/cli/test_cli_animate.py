@@ -37,7 +37,7 @@ def test_animate_names_what_a_results_file_lacks(results_file, tmp_path):
     lacking = Results(dataset).to_netcdf(tmp_path / "lacking.nc")
     result = runner.invoke(app, ["animate", str(lacking), "--out", str(tmp_path / "a.gif")])
     assert result.exit_code == 1
-    assert "normal_force" in result.output and "cross_section_cant_angle" in result.output
+    assert "normal_force" in result.output and "cross_section_*" in result.output
 
 
 def test_animate_refuses_a_missing_file(tmp_path):

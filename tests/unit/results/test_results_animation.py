@@ -108,8 +108,27 @@ def test_missing_variables_and_profiles_are_named(kinked_run):
     message = str(error.value)
     assert "wheelset_vertical_displacement" in message
     assert "contact_vertical_position" in message
-    assert "cross_section_left_rail_lateral" in message
+    assert "cross_section_*" in message
     assert "normal_force" not in message
+
+
+def test_a_track_following_run_is_refused_naming_what_it_lacks():
+    from raildyn.tfr.model import TFRModel
+    from raildyn.tfr.simulate import initial_state, simulate_tfr
+    from raildyn.tfr.tables import conical_table
+
+    tfr = simulate_tfr(TFRModel(conical_table(0.054)), 15.0, 0.1, initial=initial_state(0.002))
+    with pytest.raises(ParameterError, match="cannot be animated") as error:
+        anim.check_animatable(tfr)
+    for name in ("wheelset_vertical_displacement", "contact_vertical_position", "cross_section_"):
+        assert name in str(error.value)
+
+
+def test_one_missing_profile_attribute_is_named(kinked_run):
+    dataset = kinked_run.dataset.copy()
+    dataset.attrs = {k: v for k, v in dataset.attrs.items() if k != "cross_section_cant_angle"}
+    with pytest.raises(ParameterError, match="attributes cross_section_cant_angle "):
+        anim.check_animatable(Results(dataset))
 
 
 def test_partial_results_missing_one_variable_name_it(kinked_run, tmp_path):

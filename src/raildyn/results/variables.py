@@ -107,6 +107,7 @@ DISTANCE = _v(
     "Distance travelled along the track by the wheelset centre since the start of the run.",
 )
 
+#: Every output variable, in the order the files list them.
 VARIABLES: tuple[Variable, ...] = (
     DISTANCE,
     _v(
@@ -299,6 +300,15 @@ VARIABLES: tuple[Variable, ...] = (
         "contact angle",
         "rad",
         "Angle of the contact plane to the track plane (positive rising towards the flange).",
+        CONTACT_DIMS,
+        required=False,
+    ),
+    _v(
+        "rail_lateral_displacement",
+        "rail lateral displacement",
+        "m",
+        "Lateral (y, positive left) shift of the rail of each contact from its nominal place, "
+        "at the contact point (track irregularities and disturbances such as a kink).",
         CONTACT_DIMS,
         required=False,
     ),

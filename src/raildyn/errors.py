@@ -72,12 +72,16 @@ class IntegrationError(RaildynError):
         Why it failed.
     results
         What had been computed up to that time (may be ``None``).
+    state
+        ``(t, y)``: the integrator's last accepted state, when known (for the
+        physical reading of the failure, :mod:`raildyn.railway.failures`).
     """
 
     def __init__(self, time: float, cause: str, results: Any = None):
         self.time = time
         self.cause = cause
         self.results = results
+        self.state: tuple[float, Any] | None = None
         super().__init__(f"integration failed at t = {time:.6g} s: {cause}")
 
 

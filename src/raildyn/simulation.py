@@ -32,6 +32,8 @@ from typing import Any
 import numpy as np
 
 from raildyn.errors import IntegrationError, ParameterError, ScenarioError
+from raildyn.railway.failures import explain_failure
+from raildyn.railway.penetration import penetration_check
 from raildyn.results import Failure, Results
 from raildyn.scenarios.definitions import scenario_from_config
 
@@ -228,7 +230,10 @@ def simulate(
     configured = scenario.configure(model)
     y0 = configured.initial_state(scenario.initial_speed)
     system = configured.system
+    check = penetration_check(system)  # every wheel against its rail, whole profile
     all_events = [*scenario.events(configured), *events]
+    if check is not None:
+        all_events.append(check.event)
     run = _Run(0.0, y0, _initial_multipliers(system, y0))
     auto_start = "DOP853"  # method="auto": each chunk goes on with the last one's method
     failure: Failure | None = None
@@ -249,6 +254,8 @@ def simulate(
             except IntegrationError as exc:
                 if exc.results is not None:
                     run.add(exc.results)
+                exc.cause = explain_failure(str(exc.cause), check, exc.state)
+                exc.args = (f"integration failed at t = {exc.time:.6g} s: {exc.cause}",)
                 error = exc
                 failure = Failure(float(exc.time), str(exc.cause))
                 break
@@ -258,6 +265,9 @@ def simulate(
             if progress is not None:
                 progress(run.last[0], t_end)
             if chunk.status == "event":
+                error = _penetration_error(check, chunk)
+                if error is not None:
+                    failure = Failure(float(error.time), str(error.cause))
                 break
     except KeyboardInterrupt:
         failure = Failure(run.last[0], INTERRUPTED)
@@ -270,6 +280,14 @@ def simulate(
         error.results = results
         raise error
     return results
+
+
+def _penetration_error(check, chunk) -> IntegrationError | None:
+    """The error that ends a run whose last event is a wheel passing through its rail."""
+    if check is None or not chunk.events or chunk.events[-1][0] != check.event.name:
+        return None
+    t_event = float(chunk.events[-1][1])
+    return IntegrationError(t_event, check.describe(t_event, chunk.y[-1]))
 
 
 def _on_grid(time: np.ndarray, output_interval: float) -> np.ndarray:

@@ -271,24 +271,20 @@ def _refine(i, ug, sigma, y, z, cr, sr, cy, sy, tape, r0, wb, wc, rb, rc, lo, vo
 
 
 @numba.njit(cache=True)
-def _side_contact(
-    out, work, sigma, y, z, cr, sr, cy, sy, second_gap,
-    tape, r0, wb, wc, ug, fg, f1g,
-    rb, rc, lo, vo, cc, sc, eta_t, z_t, u_t,
-):  # fmt: skip
-    """Lowest-gap contact point (and second point) of one side at a wheelset pose.
+def sampled_gaps(
+    gaps, guesses, sigma, y, z, cr, sr, cy, sy, tape, r0, ug, fg, f1g, eta_t, z_t, u_t
+):
+    """Vertical gaps (m) between every wheel sample and the rail under it, at one pose.
 
-    ``out`` has two rows of the point fields; ``out[1, _GAP]`` is ``inf`` when
-    there is no second point. ``work`` (2 x samples) holds the sampled gaps and
-    the rail coordinates under the samples. Returns a status code.
+    Fills ``gaps[i]`` with ``Z_wheel - Z_rail`` at the wheel sample ``ug[i]`` (``inf``
+    where the sample is not above the rail table) and ``guesses[i]`` with the rail
+    coordinate under it. The wheel point is on the contact locus in its small-angle
+    form (``phi ~ -c/a - b/a``, module docstring), exact enough to find the minima;
+    a walking pointer interpolates the rail table ``(eta_t, z_t, u_t)`` linearly.
     """
     n = ug.size
-    gaps = work[0]
-    guesses = work[1]
     m = eta_t.size
     j = 0
-    # Sampled scan with a small-angle locus (phi ~ -c/a - b/a), exact enough to
-    # find the minima; a walking pointer interpolates the rail table.
     for i in range(n):
         r = r0 + fg[i]
         phi = -(sigma * sy * cr * f1g[i]) / cy + sy * sr / cy
@@ -309,6 +305,70 @@ def _side_contact(
         w = (eta - eta_t[j]) / (eta_t[j + 1] - eta_t[j])
         gaps[i] = zw - (z_t[j] + w * (z_t[j + 1] - z_t[j]))
         guesses[i] = u_t[j] + w * (u_t[j + 1] - u_t[j])
+
+
+@numba.njit(cache=True)
+def deepest_overlap(
+    gaps, guesses, sigma, y, z, roll, yaw, tape, r0, ug, fg, f1g, eta_t, z_t, u_t
+):  # fmt: skip
+    """Deepest overlap of a wheel with its rail over the whole profile pair, at one pose.
+
+    The pose is that of :meth:`ContactGeometry.evaluate` (wheelset centre at
+    lateral ``y`` and height ``z`` in m, ``A = R_z(yaw) R_x(roll)``); the side data
+    are those of :func:`side_arrays` (rail table included). The vertical gap
+    ``g_i`` of each wheel sample (:func:`sampled_gaps`) is turned into a depth
+    normal to the rail surface, ``d_i = -g_i cos(delta_i)`` with ``delta_i`` the
+    slope angle of the rail table there (first order in the depth: the distance of
+    a point below a plane inclined by ``delta`` is its height below it times
+    ``cos(delta)``).
+
+    Returns
+    -------
+    tuple
+        ``(depth, u_w, u_r)``: the largest depth (m; negative: the smallest
+        clearance when nothing overlaps, ``-inf`` when no sample is above the rail)
+        and the wheel and rail profile coordinates (m) where it is.
+    """
+    cr = np.cos(roll)
+    sr = np.sin(roll)
+    cy = np.cos(yaw)
+    sy = np.sin(yaw)
+    sampled_gaps(gaps, guesses, sigma, y, z, cr, sr, cy, sy, tape, r0, ug, fg, f1g, eta_t, z_t, u_t)
+    m = eta_t.size
+    best = -np.inf
+    u_w = 0.0
+    u_r = 0.0
+    for i in range(ug.size):
+        if gaps[i] == np.inf:
+            continue
+        # rail slope at the sample: the table segment whose u brackets the guess
+        j = np.searchsorted(u_t, guesses[i])
+        j = min(max(j, 1), m - 1)
+        slope = (z_t[j] - z_t[j - 1]) / (eta_t[j] - eta_t[j - 1])
+        depth = -gaps[i] / np.sqrt(1.0 + slope * slope)
+        if depth > best:
+            best = depth
+            u_w = ug[i]
+            u_r = guesses[i]
+    return best, u_w, u_r
+
+
+@numba.njit(cache=True)
+def _side_contact(
+    out, work, sigma, y, z, cr, sr, cy, sy, second_gap,
+    tape, r0, wb, wc, ug, fg, f1g,
+    rb, rc, lo, vo, cc, sc, eta_t, z_t, u_t,
+):  # fmt: skip
+    """Lowest-gap contact point (and second point) of one side at a wheelset pose.
+
+    ``out`` has two rows of the point fields; ``out[1, _GAP]`` is ``inf`` when
+    there is no second point. ``work`` (2 x samples) holds the sampled gaps and
+    the rail coordinates under the samples. Returns a status code.
+    """
+    n = ug.size
+    gaps = work[0]
+    guesses = work[1]
+    sampled_gaps(gaps, guesses, sigma, y, z, cr, sr, cy, sy, tape, r0, ug, fg, f1g, eta_t, z_t, u_t)
     best = -1
     for i in range(n):
         if gaps[i] < np.inf and (best < 0 or gaps[i] < gaps[best]):
@@ -591,9 +651,36 @@ class ContactTable:
 
 def _side_arrays(track: Track, wheelset: WheelsetProfiles, side: Side, step: float) -> tuple:
     """Numba-ready data of one side: wheel samples, spline pieces and the rail table."""
-    wheel = wheelset.wheel_profile(side)
-    rail = track.rail_profile(side)
-    placement = track.placement(side)
+    return side_arrays(
+        wheelset.wheel_profile(side), track.rail_profile(side), track.placement(side),
+        lateral_sign(side), wheelset.tape_circle_offset, wheelset.radius(side), step,
+    )  # fmt: skip
+
+
+def side_arrays(
+    wheel, rail, placement, sigma: float, tape_circle_offset: float, radius: float, step: float
+) -> tuple:
+    """Numba-ready data of one wheel over its rail, for the kernels of this module.
+
+    Parameters
+    ----------
+    wheel, rail
+        Wheel and rail :class:`~raildyn.profiles.profile.Profile` (internal convention).
+    placement
+        The rail's :class:`~raildyn.contact.layout.RailPlacement`.
+    sigma
+        +1 left, -1 right.
+    tape_circle_offset, radius
+        Tape-circle offset from the wheelset centre plane and nominal radius (m).
+    step
+        Spacing (m) of the wheel samples (the rail table has half of it).
+
+    Returns
+    -------
+    tuple
+        ``(sigma, tape, r0, wb, wc, ug, fg, f1g, rb, rc, lateral_offset,
+        vertical_offset, cos(cant), sin(cant), eta_t, z_t, u_t)``.
+    """
     wb, wc = wheel.piecewise()
     rb, rc = rail.piecewise()
     lo, hi = wheel.domain
@@ -620,9 +707,9 @@ def _side_arrays(track: Track, wheelset: WheelsetProfiles, side: Side, step: flo
         stop += 1
     keep = slice(start, stop + 1)
     return (
-        lateral_sign(side),
-        float(wheelset.tape_circle_offset),
-        float(wheelset.radius(side)),
+        float(sigma),
+        float(tape_circle_offset),
+        float(radius),
         wb,
         wc,
         np.ascontiguousarray(ug),

@@ -422,10 +422,13 @@ def simulate(
         return finish("completed", "reached t_end")
     except IntegrationError as err:
         err.results = finish("failed", err.cause)
+        err.state = None if solver is None else (float(solver.t), np.array(solver.y))
         raise
     except (RaildynError, np.linalg.LinAlgError, FloatingPointError, ValueError) as err:
         cause = f"{type(err).__name__}: {err}"
-        raise IntegrationError(t_now, cause, finish("failed", cause)) from err
+        failed = IntegrationError(t_now, cause, finish("failed", cause))
+        failed.state = None if solver is None else (float(solver.t), np.array(solver.y))
+        raise failed from err
     finally:
         system.baumgarte = saved_baumgarte
 

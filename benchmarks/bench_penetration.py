@@ -59,7 +59,7 @@ def main() -> None:
     check.event(0.0, y0)  # compile
     call = per_call(lambda: check.event(0.0, y0), 2000)
     demo_run(model, 0.05, True)  # warm up
-    wall_off, steps_off = demo_run(model, t_end, False)
+    wall_off, _ = demo_run(model, t_end, False)
     wall_on, steps_on = demo_run(model, t_end, True)
     per_step = wall_on / steps_on
     figures = {

@@ -32,6 +32,9 @@ def show(
     inclination: Annotated[
         float, typer.Option("--inclination", help="Incline by this slope first (e.g. 0.05).")
     ] = 0.0,
+    units: Annotated[
+        str | None, typer.Option("--units", help="mm (default) or m: lengths of a plain file.")
+    ] = None,
 ) -> None:
     """Plot a profile and its first three derivatives (PNG), like Figs. 4.3-4.6 of the thesis."""
     from raildyn.profiles import library
@@ -40,6 +43,8 @@ def show(
 
     try:
         options = {"kind": kind} if kind else {}
+        if units:
+            options["units"] = units
         profile = library.get_or_read(name_or_file, **options)
         if inclination:
             profile = incline(profile, inclination)

@@ -66,7 +66,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from raildyn.contact.layout import Track, WheelsetProfiles
+from raildyn.contact.layout import Track, WheelsetProfiles, check_wheelset_fits
 from raildyn.conventions import SIDES, Side, lateral_sign
 from raildyn.errors import ContactError, ParameterError
 from raildyn.profiles.kernels import evaluate
@@ -754,6 +754,7 @@ class ContactGeometry:
             raise ParameterError("sample_step", sample_step, "must lie in [1e-6, 2e-3] m")
         if not (0.0 <= second_point_gap < 0.01):
             raise ParameterError("second_point_gap", second_point_gap, "must lie in [0, 0.01) m")
+        check_wheelset_fits(track, wheelset)
         self.track = track
         self.wheelset = wheelset
         self.sample_step = float(sample_step)

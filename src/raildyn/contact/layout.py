@@ -236,3 +236,52 @@ class WheelsetProfiles:
         if side == Side.RIGHT and self.right_nominal_radius is not None:
             return self.right_nominal_radius
         return self.nominal_radius
+
+
+def flange_face(wheel: Profile, depth: float) -> float | None:
+    """Wheel profile coordinate ``u`` (m) of the flange's gauge face ``depth`` (m) below the tread.
+
+    The first point from the tape circle (``u = 0``) towards the flange
+    (``u < 0``) at which the radius has grown by ``depth``: there the flange
+    meets the rail's gauge point (:data:`DEFAULT_GAUGE_DEPTH` below the top) when
+    the tape circle rests on the rail. ``None`` for a wheel without a flange that
+    high (a conical test wheel).
+    """
+    lo, _ = wheel.domain
+    u = np.linspace(0.0, lo, max(int(np.ceil(-lo / 5e-5)), 2) + 1)
+    above = np.nonzero(wheel(u) >= depth)[0]
+    if lo >= 0.0 or above.size == 0 or above[0] == 0:
+        return None
+    k = int(above[0])
+    return float(brentq(lambda x: float(wheel(x)) - depth, u[k], u[k - 1], xtol=1e-9))
+
+
+def check_wheelset_fits(track: Track, wheelset: WheelsetProfiles) -> None:
+    """Raise :class:`ParameterError` if the wheelset's flanges cannot pass between the rails.
+
+    The distance between the two flanges' gauge faces at the gauge depth
+    (:func:`flange_face`), ``2 c + u_left + u_right`` with ``c`` the tape-circle
+    offset, must be less than the gauge: otherwise, with the wheelset centred, the
+    flanges stand on the rail heads instead of inside them. Wheels without a flange
+    are not checked.
+    """
+    faces = []
+    for side in (Side.RIGHT, Side.LEFT):
+        u = flange_face(wheelset.wheel_profile(side), track.gauge_depth)
+        if u is None:
+            return
+        faces.append(u)
+    distance = 2.0 * wheelset.tape_circle_offset + sum(faces)
+    if distance < track.gauge:
+        return
+    back = float(wheelset.wheel.metadata.get("flange_back_to_tape_circle", 0.070))
+    back_to_back = 2.0 * (wheelset.tape_circle_offset - back)
+    thickness = [back + u for u in faces]
+    raise ParameterError(
+        "wheelset.back_to_back",
+        f"{back_to_back * 1e3:.5g} mm",
+        f"with flanges {thickness[0] * 1e3:.3g} and {thickness[1] * 1e3:.3g} mm thick (at "
+        f"{track.gauge_depth * 1e3:g} mm below the tread) the flange faces are "
+        f"{distance * 1e3:.5g} mm apart, not less than the gauge {track.gauge * 1e3:.5g} mm: "
+        "the wheelset cannot sit between the rails (its flanges would stand on the rail heads)",
+    )

@@ -184,6 +184,7 @@ def trim_to_function(
     lines: np.ndarray | None = None,
     max_slope: float | None = None,
     max_depth: float | None = RAIL_MAX_DEPTH,
+    per_metre: float = 1.0,
 ) -> tuple[np.ndarray, dict]:
     """Select the points that make the profile a function f(u): drop the steep ends.
 
@@ -201,6 +202,9 @@ def trim_to_function(
         Points (m), internal convention, ordered along the profile.
     lines
         1-based file line of each point, for error messages.
+    per_metre
+        Units of ``lateral``, ``height`` and ``max_depth`` per metre (1000 for points
+        still in mm): the messages and ``info`` give millimetres whatever the units.
 
     Returns
     -------
@@ -245,9 +249,10 @@ def trim_to_function(
                 line = int(lines[k]) if lines is not None else None
                 where = "" if lines is not None else f"point {k}: "
                 after = f" (line {int(lines[last])})" if lines is not None else ""
+                to_mm = 1e3 / per_metre
                 raise ProfileError(
-                    f"{where}lateral coordinate {lateral[k] * 1e3:.6g} mm goes backwards "
-                    f"after {lateral[last] * 1e3:.6g} mm{after} (points out of order)",
+                    f"{where}lateral coordinate {lateral[k] * to_mm:.6g} mm goes backwards "
+                    f"after {lateral[last] * to_mm:.6g} mm{after} (points out of order)",
                     source,
                     line,
                 )
@@ -261,6 +266,6 @@ def trim_to_function(
     info = {
         "trimmed_points": int(n - keep_idx.size - duplicates),
         "dropped_duplicates": int(duplicates),
-        "trimmed_at_mm": {side: round(u * 1e3, 6) for side, u in ends.items()},
+        "trimmed_at_mm": {side: round(u * 1e3 / per_metre, 6) for side, u in ends.items()},
     }
     return keep_idx, info

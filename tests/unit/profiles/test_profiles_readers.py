@@ -170,7 +170,7 @@ def test_plain_reader_orientation_and_units(tmp_path):
 
 def test_kind_comes_from_extension_or_argument(tmp_path):
     path = tmp_path / "p.txt"
-    path.write_text("\n".join(_rows(20)))
+    path.write_text("\n".join(_rows(20, step=4.0)))  # 76 mm wide: a plausible wheel
     with pytest.raises(ProfileError, match="kind='wheel'"):
         read_profile(path)
     assert read_profile(path, kind="wheel").kind == ProfileKind.WHEEL

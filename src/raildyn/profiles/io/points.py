@@ -22,6 +22,14 @@ from raildyn.profiles.transforms import RAIL_MAX_DEPTH, trim_to_function
 MIN_POINTS = 10
 """Fewest points a profile file must hold."""
 
+PLAUSIBLE_WIDTH = {ProfileKind.WHEEL: (0.050, 0.250), ProfileKind.RAIL: (0.020, 0.150)}
+"""Lateral extent (m) a profile read from a file may have, per kind, after the steep
+ends are cut. Wheels: rims are 100 to 150 mm wide (EN 13262 and the narrow-gauge
+wheel of the reference case, 125 mm), the running profile somewhat less; rails:
+heads are 50 to 80 mm wide (60E1: 72 mm), down to 20 mm below the top. A profile
+outside these bounds is almost always a unit slip (metres read as millimetres or
+the other way round)."""
+
 EXTENSION_KIND = {
     ".whl": ProfileKind.WHEEL,
     ".prw": ProfileKind.WHEEL,
@@ -111,8 +119,9 @@ def profile_from_points(
         metadata = {**metadata, "reversed": True}
     depth = None if max_depth is None else max_depth * per_metre
     keep, trim = trim_to_function(
-        lateral, height, kind, source, lines=lines, max_slope=max_slope, max_depth=depth
-    )
+        lateral, height, kind, source, lines=lines, max_slope=max_slope, max_depth=depth,
+        per_metre=per_metre,
+    )  # fmt: skip
     if keep.size < MIN_POINTS:
         raise ProfileError(
             f"only {keep.size} points are left after cutting the steep ends "
@@ -127,6 +136,7 @@ def profile_from_points(
             metadata = {**metadata, "top_shift": float(-top / per_metre)}
     if per_metre != 1.0:
         lateral, height = lateral / per_metre, height / per_metre
+    check_extent(lateral, kind, source, per_metre)
     meta = {**metadata, "trim": trim, "file": source}
     return fit_profile(
         lateral,
@@ -137,4 +147,34 @@ def profile_from_points(
         metadata=meta,
         smoothing=smoothing,
         source=source,
+    )
+
+
+def check_extent(lateral: np.ndarray, kind: ProfileKind, source: str, per_metre: float) -> None:
+    """Raise :class:`ProfileError` if the profile's width is implausible for its kind.
+
+    ``lateral`` in metres; ``per_metre`` says which unit the file was read in, so
+    that the message can suggest the other one (:data:`PLAUSIBLE_WIDTH`).
+    """
+    low, high = PLAUSIBLE_WIDTH[ProfileKind(kind)]
+    width = float(lateral.max() - lateral.min())
+    if low <= width <= high:
+        return
+    read_as = {1000.0: "mm", 1.0: "m"}.get(per_metre, f"units of 1/{per_metre:g} m")
+    other = "m" if read_as == "mm" else "mm"
+    factor = per_metre if read_as == "mm" else 1.0 / 1000.0
+    hint = ""
+    if read_as == ("mm" if width < low else "m"):
+        would = ""
+        if low <= width * factor <= high:
+            would = f"read in {other} it would be {width * factor * 1e3:.4g} mm wide; "
+        hint = (
+            f": {would}are the file's lengths in {other}? (units='{other}', on the "
+            f"command line --units {other})"
+        )
+    raise ProfileError(
+        f"the {ProfileKind(kind).value} profile is {width * 1e3:.4g} mm wide with its "
+        f"lengths read in {read_as}, outside the {low * 1e3:g}-{high * 1e3:g} mm of a real "
+        f"{ProfileKind(kind).value}{hint}",
+        source,
     )

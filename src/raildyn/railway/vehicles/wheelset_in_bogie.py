@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from raildyn.contact.creep import creep_model as make_creep_model
-from raildyn.contact.layout import Track, WheelsetProfiles
+from raildyn.contact.layout import Track, WheelsetProfiles, check_wheelset_fits
 from raildyn.contact.normal import Material
 from raildyn.conventions import GRAVITY, Side
 from raildyn.errors import ParameterError
@@ -441,6 +441,7 @@ def wheelset_in_bogie(
         parameters = parameters.with_changes(**parameter_changes)
     track = track or reference_track()
     wheelset_profiles = wheelset_profiles or reference_wheelset_profiles()
+    check_wheelset_fits(track, wheelset_profiles)
     if constant_speed is not None and (not np.isfinite(constant_speed) or constant_speed < 0):
         raise ParameterError("constant_speed", constant_speed, "must be a finite speed >= 0 m/s")
     friction = parameters.friction if creep_condition is None else None

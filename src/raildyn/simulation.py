@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import os
 import time as _time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -35,6 +36,7 @@ from raildyn.errors import IntegrationError, ParameterError, ScenarioError
 from raildyn.railway.failures import explain_failure
 from raildyn.railway.penetration import penetration_check
 from raildyn.results import Failure, Results
+from raildyn.results.writers import prepare_folder, save_or_keep
 from raildyn.scenarios.definitions import scenario_from_config
 
 #: Number of chunks a run is split into (progress updates and Ctrl-C checks), at most.
@@ -189,7 +191,10 @@ def simulate(
         Called as ``progress(t, t_end)`` after each chunk of the run; ``True`` draws
         a rich progress bar with the time remaining (:func:`rich_progress`).
     out
-        Folder to write ``results.nc`` / ``results.csv`` into (atomically).
+        Folder to write ``results.nc`` / ``results.csv`` into (atomically). It is
+        created and checked for writing before the integration (a
+        :class:`ParameterError` naming it otherwise); if writing still fails at the
+        end, the results go to a new temporary folder, named in a ``RuntimeWarning``.
     formats
         Which files to write to ``out``.
 
@@ -222,6 +227,8 @@ def simulate(
     from raildyn.integrate.solver import simulate as integrate
 
     t_end, output_interval = _check_run(t_end, output_interval)
+    if out is not None:
+        out = prepare_folder(out, "out")  # before any computation
     if not all(hasattr(model, a) for a in ("rebuild", "initial_state", "system")):
         raise ParameterError(
             "model", type(model).__name__, "must be a vehicle model, e.g. wheelset_in_bogie()"
@@ -275,7 +282,9 @@ def simulate(
         configured, scenario, run, failure, _time.perf_counter() - wall, output_interval
     )
     if out is not None:
-        results.save(out, formats=tuple(formats))
+        _, message = save_or_keep(results, out, formats)
+        if message is not None:
+            warnings.warn(message, RuntimeWarning, stacklevel=2)
     if error is not None:
         error.results = results
         raise error

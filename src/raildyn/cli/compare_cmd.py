@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.output import output_folder
 from raildyn.errors import RaildynError
 
 
@@ -26,6 +27,7 @@ def compare_command(
     damping, creep-force amplitudes and critical speed (as the thesis's Figs. 4.9-4.27)."""
     from raildyn.tfr.compare import compare
 
+    out = output_folder(out)
     try:
         result = compare(case, out, critical_speed=not no_critical_speed)
     except RaildynError as exc:

@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.output import output_folder
 from raildyn.errors import RaildynError
 
 # The reference case's contact (formulas.md T-P2): Q = 54 936 N, a = 5.643 mm, b = 4.474 mm.
@@ -42,6 +43,7 @@ def creep_curve(
     from raildyn.contact.creep.curves import creep_curves, write_creep_curves
     from raildyn.contact.normal import ContactEllipse, Material
 
+    out = output_folder(out)
     try:
         if friction is None and condition is None:
             friction = 0.3

@@ -14,6 +14,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.output import output_folder, write_failed
 from raildyn.errors import IntegrationError, RaildynError
 
 #: Default simulated time (s). 10 s (150 m, about eleven hunting wavelengths) took
@@ -103,6 +104,7 @@ def demo(
     from raildyn.cli.dynamics_cmd import EXIT_INTERRUPTED, progress_bar
     from raildyn.simulation import INTERRUPTED
 
+    out = output_folder(out)
     try:
         with progress_bar(progress) as callback:
             results, written = demo_run(out, t_end, progress=callback)
@@ -110,6 +112,8 @@ def demo(
     except RaildynError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=1) from None
+    except OSError as exc:
+        write_failed(exc)
     for path in written:
         typer.echo(str(path))
     typer.echo(repr(results))

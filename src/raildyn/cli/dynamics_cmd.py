@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.output import output_folder, write_failed
 from raildyn.errors import IntegrationError, RaildynError, ScenarioError
 
 #: Keys of ``raildyn info --json`` (the DOF report of the core issue).
@@ -118,7 +119,7 @@ def run(
     except ScenarioError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2) from None
-    folder = out if out is not None else Path(config.output.folder)
+    folder = output_folder(out if out is not None else Path(config.output.folder))
     typer.echo(
         f"running {scenario_file} to t = {config.simulation.t_end:g} s -> {folder}", err=True
     )
@@ -136,6 +137,8 @@ def run(
     except RaildynError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=1) from None
+    except OSError as exc:
+        write_failed(exc)
     if results.partial and results.failure.cause == INTERRUPTED:
         typer.echo(
             f"interrupted at t = {results.failure.time:.6g} s; partial results in {folder}",

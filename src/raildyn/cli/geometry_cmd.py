@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
@@ -20,6 +18,7 @@ import numpy as np
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.output import output_folder
 from raildyn.errors import ParameterError, RaildynError
 
 MM = 1e-3
@@ -67,11 +66,11 @@ def build_geometry(case: GeometryCase):
 
 
 def _atomic_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same directory."""
-    handle, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(handle, "w", newline="") as stream:
+    """Write ``text`` to ``path`` atomically (:func:`raildyn.results.writers.atomic_path`)."""
+    from raildyn.results.writers import atomic_path
+
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as stream:
         stream.write(text)
-    os.replace(name, path)
 
 
 def _csv_text(header: list[str], rows: np.ndarray) -> str:
@@ -279,6 +278,7 @@ def geometry(
     60E1-like head inclined 1:20). Writes geometry.csv, conicity.csv,
     summary.json and PNG plots to --out.
     """
+    out = output_folder(out)
     try:
         case = GeometryCase(
             wheel=wheel,

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.output import output_folder
 from raildyn.errors import RaildynError
 
 profile_app = typer.Typer(help="Wheel and rail profiles (built-in names or files).")
@@ -41,6 +42,7 @@ def show(
     from raildyn.profiles.plotting import plot_profile
     from raildyn.profiles.transforms import incline
 
+    out = output_folder(out)
     try:
         options = {"kind": kind} if kind else {}
         if units:

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.output import output_folder
 from raildyn.errors import RaildynError
 
 
@@ -32,8 +33,9 @@ def sweep(
 ) -> None:
     """Hunting stability against speed of the reference case (one Dask task per speed)."""
     from raildyn.scenarios.definitions import LateralKink
-    from raildyn.scenarios.sweep import speed_sweep, write_sweep
+    from raildyn.scenarios.sweep import speed_sweep
 
+    out = output_folder(out)
     try:
         points = speed_sweep(
             speeds,
@@ -43,7 +45,7 @@ def sweep(
             scheduler=scheduler,
             workers=workers or None,
         )
-        written = write_sweep(points, out)
+        written = _write_or_keep(points, out)
     except RaildynError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
@@ -51,3 +53,18 @@ def sweep(
         rate = "n/a" if p.growth_rate is None else f"{p.growth_rate:+.4f} 1/s"
         typer.echo(f"{p.speed:6.2f} m/s  {p.verdict:12s} growth {rate}")
     typer.echo(f"wrote {len(written)} files to {out}")
+
+
+def _write_or_keep(points, out: Path) -> list[Path]:
+    """``write_sweep`` into ``out``; if that fails, into a temporary folder, and say where."""
+    import tempfile
+
+    from raildyn.scenarios.sweep import write_sweep
+
+    try:
+        return write_sweep(points, out)
+    except OSError as exc:
+        kept = Path(tempfile.mkdtemp(prefix="raildyn-sweep-"))
+        written = write_sweep(points, kept)
+        typer.echo(f"error: could not write to {out} ({exc}); results kept in {kept}", err=True)
+        return written

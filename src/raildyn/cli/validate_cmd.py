@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.output import output_folder
 
 
 @app.command("validate")
@@ -29,6 +30,7 @@ def validate(
     unknown = [c for c in case or [] if c not in CASES]
     if unknown:
         raise typer.BadParameter(f"unknown case(s) {unknown}; choose from {list(CASES)}")
+    out = output_folder(out)
     payload = write_report(out, QUICK if quick else FULL, only=case or None, progress=typer.echo)
     total = payload["_cases"]["total_wall_time_s"]
     typer.echo(f"wrote {out / 'report.md'} and {out / 'validation.json'} ({total:.1f} s)")

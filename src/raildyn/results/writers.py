@@ -63,12 +63,68 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         yield tmp
         with open(tmp, "rb+") as handle:
             os.fsync(handle.fileno())
+        os.chmod(tmp, file_mode())  # mkstemp makes it 0600; a new file gets 0666 & ~umask
         os.replace(tmp, destination)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
     _fsync_directory(folder)
+
+
+def file_mode() -> int:
+    """Permissions of a newly created file: ``0o666`` less the process's umask (POSIX)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def prepare_folder(path: str | os.PathLike, name: str = "out") -> Path:
+    """Create the output folder ``path`` if needed and check that files can be written in it.
+
+    Called before any computation, so that a mistake in the folder does not cost
+    the results. Raises :class:`ParameterError` naming ``name`` and the path when
+    ``path`` is an existing file, cannot be created, or is not writable.
+    """
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise ParameterError(name, str(path), "is an existing file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(name, str(path), f"cannot be created ({_reason(exc)})") from None
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".raildyn-write-test.", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ParameterError(name, str(path), f"is not writable ({_reason(exc)})") from None
+    return folder
+
+
+def _reason(exc: OSError) -> str:
+    text = exc.strerror or type(exc).__name__
+    return f"{text}: {exc.filename}" if exc.filename else text
+
+
+def save_or_keep(results, folder: str | os.PathLike, formats=("netcdf", "csv")):
+    """``results.save(folder)``; if that fails, save to a new temporary folder instead.
+
+    Returns ``(folder written, None)`` or ``(temporary folder, message)`` where the
+    message says why ``folder`` failed and where the results are (the caller shows
+    it; the results of a long run are never lost to a full disk or a folder removed
+    during the run).
+    """
+    try:
+        results.save(folder, formats=tuple(formats))
+        return Path(folder), None
+    except OSError as exc:
+        kept = Path(tempfile.mkdtemp(prefix="raildyn-results-"))
+        results.save(kept, formats=tuple(formats))
+        return kept, (
+            f"could not write the results to {str(folder)!r} ({_reason(exc)}); "
+            f"they are kept in {str(kept)!r}"
+        )
 
 
 def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> Path:

@@ -35,6 +35,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from raildyn import limits
 from raildyn.errors import ParameterError, ScenarioError
 
 # ----------------------------------------------------------------- numbers
@@ -109,7 +110,7 @@ class SuspensionOverrides(_Section):
 class ModelSection(_Section):
     """Overrides of the reference case; a key left out keeps the reference value."""
 
-    friction: Number | None = Field(None, gt=0.0, lt=1.0)
+    friction: Number | None = Field(None, **limits.FRICTION.field())
     creep_model: Literal["polach", "kalker_linear", "fastsim"] = "polach"
     polach_condition: Literal["dry", "wet"] | None = None
     # Plausibility bounds in metres also catch a value given in millimetres.
@@ -150,9 +151,9 @@ class NoDisturbance(_Section):
 class _LateralShape(_Section):
     # amplitude: m, positive to the left; position: track x (m) where the shape starts;
     # length: m over which it acts (raildyn.railway.irregularities).
-    amplitude: Number = Field(ge=-0.05, le=0.05)
-    length: Number = Field(gt=0.0, le=1000.0)
-    position: Number = Field(ge=0.0)
+    amplitude: Number = Field(**limits.AMPLITUDE.field())
+    length: Number = Field(**limits.DISTURBANCE_LENGTH.field())
+    position: Number = Field(**limits.DISTURBANCE_POSITION.field())
 
     @field_validator("amplitude")
     @classmethod
@@ -178,7 +179,7 @@ Disturbance = Annotated[
     NoDisturbance | KinkDisturbance | BumpDisturbance, Field(discriminator="type")
 ]
 
-_SPEED = {"gt": 0.0, "le": 150.0}
+_SPEED = limits.SPEED.field()
 
 
 class ConstantSpeedScenario(_Section):
@@ -199,7 +200,9 @@ class TorqueSequenceScenario(_Section):
 
     type: Literal["torque_sequence"]
     initial_speed: Number = Field(**_SPEED)
-    torque: list[tuple[Number, Annotated[Number, Field(ge=-1e6, le=1e6)]]] = Field(min_length=1)
+    torque: list[tuple[Number, Annotated[Number, Field(**limits.TORQUE.field())]]] = Field(
+        min_length=1
+    )
     disturbance: Disturbance = NoDisturbance(type="none")
 
     @field_validator("torque")

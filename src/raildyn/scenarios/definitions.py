@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from raildyn import limits
 from raildyn.conventions import SIDES
 from raildyn.errors import ParameterError, ScenarioError, require_positive
 from raildyn.railway import irregularities as irr
@@ -78,10 +79,12 @@ def _finite(name: str, value) -> float:
 
 
 def _speed(name: str, value) -> float:
-    speed = _finite(name, value)
-    if speed <= 0.0:
-        raise ParameterError(name, value, "must be a forward speed > 0 m/s")
-    return speed
+    return limits.SPEED.check(name, value)
+
+
+def _set(instance, name: str, value) -> None:
+    """Store a checked (converted) value in a frozen dataclass."""
+    object.__setattr__(instance, name, value)
 
 
 # ------------------------------------------------------------------ disturbances
@@ -93,14 +96,11 @@ class _AlignmentDisturbance:
     """
 
     def __post_init__(self) -> None:
-        if _finite("disturbance.amplitude", self.amplitude) == 0.0:
-            raise ParameterError("disturbance.amplitude", self.amplitude, "must not be 0")
-        if _finite("disturbance.at", self.at) < 0.0:
-            # The initial state is the static equilibrium on the undisturbed track at x = 0.
-            raise ParameterError(
-                "disturbance.at", self.at, "must be >= 0 m (ahead of the wheelset's start)"
-            )
-        require_positive("disturbance.length", self.length)
+        # the bounds of the scenario files (raildyn.limits); the initial state is the
+        # static equilibrium on the undisturbed track at x = 0, hence at >= 0
+        _set(self, "amplitude", limits.AMPLITUDE.check("disturbance.amplitude", self.amplitude))
+        _set(self, "at", limits.DISTURBANCE_POSITION.check("disturbance.at", self.at))
+        _set(self, "length", limits.DISTURBANCE_LENGTH.check("disturbance.length", self.length))
 
     def irregularities(self) -> dict:
         """``{Side: Irregularity}`` for the model: both rails move together."""
@@ -190,10 +190,10 @@ def _check_disturbance(scenario) -> None:
 
 def _check_braking(scenario) -> None:
     """Checks shared by the braking scenarios: speed, disturbance, friction, lock ratio."""
-    _speed("initial_speed", scenario.initial_speed)
+    _set(scenario, "initial_speed", _speed("initial_speed", scenario.initial_speed))
     _check_disturbance(scenario)
     if scenario.friction is not None:
-        require_positive("friction", scenario.friction)
+        _set(scenario, "friction", limits.FRICTION.check("friction", scenario.friction))
     ratio = require_positive("lock_ratio", scenario.lock_ratio)
     if ratio >= 1.0:
         raise ParameterError("lock_ratio", scenario.lock_ratio, "must be < 1 (1 is rolling)")
@@ -250,7 +250,7 @@ class PiecewiseLinearTorque:
             if len(point) != 2:
                 raise ParameterError(f"points[{k}]", point, "must be a (time, torque) pair")
             time = _finite(f"points[{k}].time", point[0])
-            _finite(f"points[{k}].torque", point[1])
+            limits.TORQUE.check(f"points[{k}].torque", point[1])
             if time < previous:
                 raise ParameterError(
                     f"points[{k}].time", time, f"before the previous point's {previous} s"
@@ -292,7 +292,7 @@ class ConstantSpeed:
     disturbance: Disturbance | None = None
 
     def __post_init__(self) -> None:
-        _speed("speed", self.speed)
+        _set(self, "speed", _speed("speed", self.speed))
         _check_disturbance(self)
 
     @property

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from raildyn import limits
 from raildyn.errors import ParameterError, RaildynError
 from raildyn.scenarios.definitions import LateralKink
 
@@ -154,6 +155,8 @@ def speed_sweep(
     import dask
 
     speeds = [_speed(k, v) for k, v in enumerate(speeds)]
+    if model_options and "friction" in model_options:  # before any task starts
+        limits.FRICTION.check("friction", model_options["friction"])
     if not speeds:
         raise ParameterError("speeds", speeds, "must name at least one speed")
     disturbance = disturbance or LateralKink(0.005, at=20.0)
@@ -187,13 +190,7 @@ def _on_cluster(tasks, scheduler) -> list[dict]:
 
 
 def _speed(index: int, value) -> float:
-    try:
-        speed = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"speeds[{index}]", value, "must be a number (m/s)") from None
-    if not np.isfinite(speed) or speed <= 0.0:
-        raise ParameterError(f"speeds[{index}]", value, "must be a finite speed > 0 m/s")
-    return speed
+    return limits.SPEED.check(f"speeds[{index}]", value)
 
 
 SWEEP_COLUMNS = (

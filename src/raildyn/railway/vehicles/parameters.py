@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from raildyn.errors import ParameterError, require_positive
+from raildyn.limits import FRICTION
 
 
 @dataclass(frozen=True)
@@ -117,9 +118,7 @@ class WheelsetInBogieParameters:
         self.wheelset.validate("wheelset")
         self.bogie_frame.validate("bogie_frame")
         self.suspension.validate("suspension")
-        mu = require_positive("friction", self.friction)
-        if mu >= 2.0:
-            raise ParameterError("friction", self.friction, "must be below 2 (dry steel ~0.5)")
+        FRICTION.check("friction", self.friction)
         if not np.isfinite(self.frame_height):
             raise ParameterError("frame_height", self.frame_height, "must be finite")
 

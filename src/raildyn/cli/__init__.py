@@ -29,6 +29,7 @@ COMMAND_MODULES = (
     "raildyn.cli.sweep_cmd",
     "raildyn.cli.compare_cmd",
     "raildyn.cli.validate_cmd",
+    "raildyn.cli.compile_cmd",
 )
 
 for _name in COMMAND_MODULES:

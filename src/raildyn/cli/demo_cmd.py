@@ -14,6 +14,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.compile_cmd import ensure_compiled
 from raildyn.cli.output import output_folder, write_failed
 from raildyn.errors import IntegrationError, RaildynError
 
@@ -69,7 +70,7 @@ def demo_run(out: Path, t_end: float = DEFAULT_T_END, progress=None):
         results = exc.results
         if results is None:
             raise
-    written = [folder / "results.nc", folder / "results.csv"]
+    written = [folder / "results.nc", folder / "results.csv", folder / "results.metadata.json"]
     written += write_plots(results, folder, DEMO_PLOTS, x="distance")
     if len(results) > 1:
         import matplotlib.pyplot as plt
@@ -106,6 +107,7 @@ def demo(
 
     out = output_folder(out)
     try:
+        ensure_compiled()
         with progress_bar(progress) as callback:
             results, written = demo_run(out, t_end, progress=callback)
         written += demo_outputs(out)

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.compile_cmd import ensure_compiled
 from raildyn.cli.output import output_folder, write_failed
 from raildyn.errors import IntegrationError, RaildynError, ScenarioError
 
@@ -124,6 +125,7 @@ def run(
         f"running {scenario_file} to t = {config.simulation.t_end:g} s -> {folder}", err=True
     )
     try:
+        ensure_compiled()
         with progress_bar(progress) as callback:
             results = run_scenario(config, progress=_announced(callback), out=folder, plots=plots)
     except IntegrationError as exc:
@@ -149,5 +151,5 @@ def run(
     for line in run_summary(config, results):
         typer.echo(line)
     for path in sorted(folder.iterdir()):
-        if path.suffix in (".nc", ".csv", ".png"):
+        if path.suffix in (".nc", ".csv", ".png", ".json"):
             typer.echo(str(path))

@@ -119,8 +119,17 @@ VARIABLES: tuple[Variable, ...] = (
         "wheelset_lateral_displacement",
         "wheelset lateral displacement",
         "m",
-        "Lateral (y, positive left) position of the wheelset centre relative to the track "
-        "centre line.",
+        "Lateral (y, positive left) position of the wheelset centre in the inertial frame, "
+        "i.e. relative to the undisturbed track centre line (y = 0): after a lateral kink "
+        "of the track it settles about the kink's amplitude.",
+    ),
+    _v(
+        "wheelset_lateral_displacement_to_track",
+        "wheelset lateral displacement relative to track",
+        "m",
+        "Lateral (y, positive left) position of the wheelset centre relative to the local "
+        "track centre line under it (the mean of the two rails' lateral alignment at the "
+        "wheelset's x): the inertial position less the disturbance, 0 when centred.",
     ),
     _v(
         "wheelset_yaw_angle",
@@ -152,8 +161,8 @@ VARIABLES: tuple[Variable, ...] = (
         "bogie_frame_lateral_displacement",
         "bogie frame lateral displacement",
         "m",
-        "Lateral (y, positive left) position of the bogie frame's centre of mass relative to "
-        "the track centre line.",
+        "Lateral (y, positive left) position of the bogie frame's centre of mass in the "
+        "inertial frame, i.e. relative to the undisturbed track centre line (y = 0).",
     ),
     _v(
         "bogie_frame_yaw_angle",

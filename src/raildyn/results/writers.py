@@ -11,6 +11,7 @@ it was.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import tempfile
 from collections.abc import Callable, Iterator
@@ -193,23 +194,39 @@ def csv_table(dataset: xr.Dataset) -> tuple[list[str], np.ndarray]:
     return headers, np.column_stack(columns)
 
 
-def write_csv(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write ``dataset`` as a CSV table at ``path``, atomically.
+def metadata_path(csv_path: str | os.PathLike) -> Path:
+    """The sidecar of a CSV file: ``results.csv`` -> ``results.metadata.json``."""
+    return Path(csv_path).with_suffix(".metadata.json")
 
-    The first lines are comments (``#``) with the dataset attributes, then one
-    header line (names carry the SI unit, see :func:`csv_table`), then one row
-    per output time, numbers in ``repr`` precision (17 significant digits).
+
+def write_csv(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``dataset`` as a plain CSV table at ``path``, and its attributes beside it.
+
+    One header line (names carry the SI unit, see :func:`csv_table`), then one row
+    per output time, numbers in ``repr`` precision (17 significant digits): the file
+    opens with ``pandas.read_csv(path)`` as it is. The dataset attributes (model,
+    scenario, events, failure, ...) go to the JSON sidecar :func:`metadata_path`.
+    Both atomically.
     """
     headers, table = csv_table(dataset)
 
     def write(tmp: Path) -> None:
         with open(tmp, "w", encoding="utf-8", newline="\n") as handle:
-            for key, value in dataset.attrs.items():
-                if value is None:
-                    continue
-                text = " ".join(str(value).split())  # one line per attribute
-                handle.write(f"# {key}: {text}\n")
             handle.write(",".join(headers) + "\n")
             np.savetxt(handle, table, delimiter=",", fmt="%.17g")
 
+    attrs = {key: _json_value(value) for key, value in dataset.attrs.items() if value is not None}
+
+    def write_metadata(tmp: Path) -> None:
+        tmp.write_text(json.dumps(attrs, indent=2) + "\n", encoding="utf-8")
+
+    write_atomically(metadata_path(path), write_metadata)
     return write_atomically(path, write)
+
+
+def _json_value(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value if isinstance(value, str | int | float | bool | list | dict) else str(value)

@@ -1,6 +1,7 @@
 """The Results object, its variables and units, the atomic writers and the plots."""
 
 import csv
+import json
 import os
 from pathlib import Path
 
@@ -145,8 +146,10 @@ def test_partial_results_keep_failure_time_and_cause(tmp_path):
     assert "stopped early at 1.2 s" in repr(partial)
     back = Results.from_netcdf(partial.to_netcdf(tmp_path / "partial.nc"))
     assert back.failure == partial.failure
-    text = partial.to_csv(tmp_path / "partial.csv").read_text()
-    assert "# failure_time: 1.2" in text and "# failure_cause: Newton iteration" in text
+    partial.to_csv(tmp_path / "partial.csv")
+    metadata = json.loads((tmp_path / "partial.metadata.json").read_text())  # CSV sidecar
+    assert metadata["failure_time"] == 1.2
+    assert metadata["failure_cause"].startswith("Newton iteration")
 
 
 def test_netcdf_round_trip_keeps_values_names_and_units(results, tmp_path):

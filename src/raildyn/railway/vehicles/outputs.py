@@ -33,6 +33,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from raildyn.conventions import Side
 from raildyn.multibody.rotations import g_bar_matrix, rotation_matrix
 
 
@@ -114,7 +115,8 @@ def derived_outputs(
     ws, fr = model.coordinates("wheelset"), model.coordinates("bogie_frame")
     bodies = [system.coordinate_slice(b) for b in system.bodies]
     scalar = (
-        "forward_speed wheelset_lateral_displacement wheelset_yaw_angle wheelset_roll_angle "
+        "forward_speed wheelset_lateral_displacement wheelset_lateral_displacement_to_track "
+        "wheelset_yaw_angle wheelset_roll_angle "
         "wheelset_spin_speed bogie_frame_lateral_displacement bogie_frame_yaw_angle "
         "bogie_frame_roll_angle constraint_violation euler_parameter_norm_violation "
         "wheelset_vertical_displacement bogie_frame_vertical_displacement applied_torque"
@@ -174,8 +176,26 @@ def derived_outputs(
             out["contact_angle"][k, j] = kin.contact_angle
     start = x_wheelset[0] if x_start is None else float(x_start)
     out["distance"] = x_wheelset - start
+    out["wheelset_lateral_displacement_to_track"] = out[
+        "wheelset_lateral_displacement"
+    ] - track_centre_line(model, x_wheelset)
     out["wheelset_rotation_angle"] = rotation_angle(time, spin_wrapped, out["wheelset_spin_speed"])
     return out
+
+
+def track_centre_line(model, x: np.ndarray) -> np.ndarray:
+    """Lateral position (m) of the local track centre line at track ``x`` (m).
+
+    The mean of the two rails' lateral irregularities ``d(x)``
+    (:mod:`raildyn.railway.irregularities`); 0 on a perfect track.
+    """
+    x = np.asarray(x, dtype=float)
+    shapes = getattr(model, "irregularities", {}) or {}
+    total = np.zeros_like(x)
+    for side in (Side.RIGHT, Side.LEFT):
+        if side in shapes:
+            total = total + shapes[side](x)
+    return 0.5 * total
 
 
 def wheel_contact_forces(model, t, q, s, qd, sd, multipliers) -> np.ndarray:

@@ -18,6 +18,25 @@ app = typer.Typer(
     add_completion=False,
 )
 
+
+def _version(value: bool) -> None:
+    if value:
+        from raildyn import __version__
+
+        typer.echo(f"raildyn {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(
+        False, "--version", help="Print the version and exit.", callback=_version, is_eager=True
+    ),
+) -> None:
+    """Railway vehicle dynamics in an inertial frame. Lengths on the command line in mm where
+    said; SI everywhere else."""
+
+
 # Modules that add commands to ``app``; a module missing while a topic is under
 # construction is skipped so that the others keep working.
 COMMAND_MODULES = (

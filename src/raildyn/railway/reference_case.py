@@ -1,7 +1,7 @@
 """Track and wheel geometry of the reference case (thesis chapter 4).
 
-The reference pair (shared reference_case.md): a 1:20 conical tread wheel of
-0.425 m nominal rolling radius with a flange of about 70 degrees
+The reference pair (thesis ch. 4; :data:`raildyn.validation.reference.REFERENCE_SOURCE`):
+a 1:20 conical tread wheel of 0.425 m nominal rolling radius with a flange of about 70 degrees
 (``raildyn.profiles.library`` "reference_wheel"), on a 60E1-like head inclined
 1:20 ("reference_rail"), gauge 1067 mm. The thesis gives the distance between
 the contact points of the centred wheelset, 1140 mm, and the shift at which

@@ -13,7 +13,7 @@ together by the same ``d(x)`` (:mod:`raildyn.railway.irregularities`).
   ``length`` (a C3 smooth ramp), starting at track ``x = at``.
 * :class:`LateralBump`: a (1 - cos)^2 bump of peak ``amplitude`` over ``length``.
 
-Scenarios (reference thesis ch. 4; ``shared/reference/reference_case.md``):
+Scenarios (reference thesis ch. 4, :data:`raildyn.validation.reference.REFERENCE_SOURCE`):
 
 * :class:`ConstantSpeed`: the wheelset's forward speed is prescribed (8 DOF);
   the reference runs are 15, 25 and 30 m/s with a lateral kink.

@@ -1,13 +1,21 @@
 """The reference thesis's published numbers (RBD program, with VAMPIRE), by quantity name.
 
-Source: the thesis chapter summarised in ``/work/shared/reference/reference_case.md``
-(chapter 4, "Dynamics of a wheelset within a bogie frame"). ``None`` where the text
-gives no value. Units SI (m, s, Hz, rad/s, m/s^2, N m).
+Source: :data:`REFERENCE_SOURCE`, the thesis's chapter 4 ("Dynamics of a wheelset
+within a bogie frame"): its RBD program's results and their comparison with VAMPIRE.
+``None`` where the text gives no value. Units SI (m, s, Hz, rad/s, m/s^2, N m).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+REFERENCE_SOURCE = (
+    'the PhD thesis whose chapter 4, "Dynamics of a wheelset within a bogie frame", '
+    "describes the Rail Bogie Dynamics (RBD) program (inertial reference frame, MATLAB) and "
+    "validates it against the commercial code VAMPIRE (Evans, 1999): a narrow-gauge "
+    "(1067 mm) wheelset in a bogie frame on Queensland Rail profiles"
+)
+"""How the report cites the published source of the reference values."""
 
 
 @dataclass(frozen=True)

@@ -68,3 +68,13 @@ def test_cli_runs_one_case_and_rejects_unknown_ones(tmp_path):
     bad = runner.invoke(app, ["validate", "--out", str(tmp_path), "--case", "nope"])
     assert bad.exit_code != 0
     assert "nope" in bad.output
+
+
+def test_report_cites_the_published_source_not_an_unshipped_file(tmp_path):
+    # Issue 12, item 6: the report named reference_case.md, which the package does not ship.
+    from raildyn.validation.cases import QUICK
+    from raildyn.validation.report import report_markdown
+
+    text = report_markdown([], {}, QUICK, 1.0, tmp_path)
+    assert "reference_case.md" not in text
+    assert "Dynamics of a wheelset within a bogie frame" in text and "VAMPIRE" in text

@@ -1,7 +1,7 @@
 """Parameters of the wheelset-in-bogie model, validated on construction.
 
-Defaults are the reference case (thesis chapter 4, Tables 4.1 and 4.2, as read
-in ``shared/reference/reference_case.md``): a 1200 kg wheelset connected to a
+Defaults are the reference case (thesis chapter 4, Tables 4.1 and 4.2; the source
+is :data:`raildyn.validation.reference.REFERENCE_SOURCE`): a 1200 kg wheelset connected to a
 10 000 kg sprung mass (the bogie frame) by linear springs and dampers in x, y
 and z, one set on each side, 0.7 m apart laterally, attached on the axle axis.
 """

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from raildyn.railway.vehicles import wheelset_in_bogie
-from raildyn.scenarios import linear
+from raildyn.studies import linear
 from raildyn.validation.cases import FULL, QUICK
 from raildyn.validation.report import write_report
 

@@ -36,6 +36,7 @@ from raildyn.errors import IntegrationError, ParameterError, ScenarioError
 from raildyn.railway.failures import explain_failure
 from raildyn.railway.penetration import penetration_check
 from raildyn.results import Failure, Results
+from raildyn.results.dataset import events_of  # noqa: F401 - part of this module's API
 from raildyn.results.writers import prepare_folder, save_or_keep
 from raildyn.scenarios.definitions import scenario_from_config
 
@@ -334,16 +335,6 @@ def _results(
     )  # fmt: skip
 
 
-def events_of(results: Results) -> list[tuple[str, float]]:
-    """``[(name, time), ...]`` of the events recorded in ``results.attrs["events"]``."""
-    text = str(results.attrs.get("events", ""))
-    out = []
-    for item in filter(None, (p.strip() for p in text.split(";"))):
-        name, _, when = item.rpartition("@")
-        out.append((name, float(when)))
-    return out
-
-
 # ------------------------------------------------------------- scenario files
 def model_from_config(section=None):
     """The reference model with the overrides of a scenario file's ``[model]`` section.
@@ -446,7 +437,7 @@ def run_scenario(
         Write the plots of ``[output] plots`` (PNG) next to the results.
     write
         Write anything at all; ``False`` only returns the results (for callers
-        that write their own files, e.g. :func:`raildyn.tfr.compare.compare`).
+        that write their own files, e.g. :func:`raildyn.studies.compare.compare`).
 
     Returns
     -------

@@ -170,7 +170,7 @@ plot_x = "time"
 
 def test_tfr_comparison_finds_run_scenario_and_nothing_is_written(tmp_path, monkeypatch):
     from raildyn.scenarios.config import validate_scenario
-    from raildyn.tfr.compare import run_inertial
+    from raildyn.studies.compare import run_inertial
 
     monkeypatch.chdir(tmp_path)
     config = validate_scenario(

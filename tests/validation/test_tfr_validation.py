@@ -37,7 +37,7 @@ def test_critical_speed_of_the_wheelset_on_springs_to_a_straight_frame():
 
 @pytest.fixture(scope="module")
 def reference_model():
-    from raildyn.tfr.compare import reference_table
+    from raildyn.studies.compare import reference_table
 
     table, _ = reference_table()
     return TFRModel(table, creep=creep_law("polach"))
@@ -74,7 +74,7 @@ def test_hunting_of_the_reference_case_at_15_m_s_is_near_vampire(reference_model
 def test_two_formulations_agree_at_15_m_s(tmp_path):
     """The issue's acceptance test: wavelength within 3 %, peak lateral within 10 %."""
     pytest.importorskip("raildyn.simulation", reason="inertial-frame model not available yet")
-    from raildyn.tfr.compare import compare
+    from raildyn.studies.compare import compare
 
     result = compare("v15", tmp_path, critical_speed=False)
     assert result.inertial.results is not None, result.inertial.note

@@ -25,7 +25,7 @@ def compare_command(
 ) -> None:
     """Run CASE in both models; write overlaid plots and a table of wavelength, frequency,
     damping, creep-force amplitudes and critical speed (as the thesis's Figs. 4.9-4.27)."""
-    from raildyn.tfr.compare import compare
+    from raildyn.studies.compare import compare
 
     out = output_folder(out)
     try:

@@ -33,7 +33,7 @@ def sweep(
 ) -> None:
     """Hunting stability against speed of the reference case (one Dask task per speed)."""
     from raildyn.scenarios.definitions import LateralKink
-    from raildyn.scenarios.sweep import speed_sweep
+    from raildyn.studies.sweep import speed_sweep
 
     out = output_folder(out)
     try:
@@ -59,7 +59,7 @@ def _write_or_keep(points, out: Path) -> list[Path]:
     """``write_sweep`` into ``out``; if that fails, into a temporary folder, and say where."""
     import tempfile
 
-    from raildyn.scenarios.sweep import write_sweep
+    from raildyn.studies.sweep import write_sweep
 
     try:
         return write_sweep(points, out)

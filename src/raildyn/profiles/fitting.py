@@ -97,3 +97,20 @@ def fit_profile(
         provenance=provenance,
         metadata=meta,
     )
+
+
+def refit(profile: Profile, lateral: np.ndarray, height: np.ndarray, **changes) -> Profile:
+    """A new profile fitted to other points, keeping ``profile``'s name, kind and provenance.
+
+    ``changes`` override those or pass :func:`fit_profile` options (``smoothing``, ...);
+    the metadata is kept except the cached entries (keys starting with ``_``).
+    """
+    return fit_profile(
+        lateral,
+        height,
+        kind=changes.pop("kind", profile.kind),
+        name=changes.pop("name", profile.name),
+        provenance=changes.pop("provenance", profile.provenance),
+        metadata={k: v for k, v in profile.metadata.items() if not k.startswith("_")},
+        **changes,
+    )

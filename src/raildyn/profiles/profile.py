@@ -94,20 +94,6 @@ class Profile:
             self.metadata["_piecewise"] = cached
         return cached
 
-    def with_points(self, lateral: np.ndarray, height: np.ndarray, **changes: Any) -> Profile:
-        """A new profile fitted to other points, keeping name, kind and provenance."""
-        from raildyn.profiles.fitting import fit_profile
-
-        return fit_profile(
-            lateral,
-            height,
-            kind=changes.pop("kind", self.kind),
-            name=changes.pop("name", self.name),
-            provenance=changes.pop("provenance", self.provenance),
-            metadata={k: v for k, v in self.metadata.items() if not k.startswith("_")},
-            **changes,
-        )
-
 
 def check_points(lateral: np.ndarray, height: np.ndarray, source: str) -> None:
     """Raise :class:`ProfileError` unless the points can make a profile."""

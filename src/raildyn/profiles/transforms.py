@@ -1,7 +1,7 @@
 """Geometric transforms of profiles: mirror, shift to a datum, incline, trim the steep ends.
 
 Every transform works on the points of a profile and fits a new quintic spline
-(:meth:`raildyn.profiles.Profile.with_points`, same smoothing as the original),
+(:func:`raildyn.profiles.fitting.refit`, same smoothing as the original),
 so the result is again a :class:`~raildyn.profiles.Profile` in the internal
 convention of :mod:`raildyn.conventions`. The point-level helpers
 (:func:`trim_to_function`, :func:`rail_top`, :func:`gauge_point`) are used by
@@ -14,6 +14,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from raildyn.errors import ParameterError, ProfileError
+from raildyn.profiles.fitting import refit
 from raildyn.profiles.profile import Profile, ProfileKind
 
 WHEEL_MAX_SLOPE = 5.0
@@ -43,7 +44,7 @@ DEFAULT_GAUGE_DEPTH = 0.014
 
 def _refit(profile: Profile, lateral: np.ndarray, height: np.ndarray, **changes) -> Profile:
     smoothing = profile.metadata.get("smoothing")
-    return profile.with_points(lateral, height, smoothing=smoothing, **changes)
+    return refit(profile, lateral, height, smoothing=smoothing, **changes)
 
 
 def mirror(profile: Profile) -> Profile:

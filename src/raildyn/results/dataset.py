@@ -360,3 +360,13 @@ class Results:
         from raildyn.results.plots import plot_variable
 
         return plot_variable(self, name, x=x, out=out, contact=contact)
+
+
+def events_of(results: Results) -> list[tuple[str, float]]:
+    """``[(name, time), ...]`` of the events recorded in ``results.attrs["events"]``."""
+    text = str(results.attrs.get("events", ""))
+    out = []
+    for item in filter(None, (p.strip() for p in text.split(";"))):
+        name, _, when = item.rpartition("@")
+        out.append((name, float(when)))
+    return out

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from raildyn.errors import ParameterError, require_positive
+from raildyn.results.dataset import events_of
 
 
 @dataclass(frozen=True)
@@ -86,7 +87,6 @@ def wheel_lock_summary(results, brake_time: float) -> WheelLock | None:
     (:meth:`raildyn.scenarios.TorqueSequence.events`): the wheel's circumferential
     speed falling to the scenario's ``lock_ratio`` of the forward speed.
     """
-    from raildyn.simulation import events_of
 
     locks = [t for name, t in events_of(results) if name == "wheel lock" and t >= brake_time]
     if not locks:
@@ -140,7 +140,6 @@ def lateral_response(results, start: float, end: float | None = None) -> Lateral
     yaw is the wheelset's yaw angle (rad). See :class:`LateralResponse` for the
     frequency and growth rate.
     """
-    from raildyn.simulation import events_of
 
     t_all = results.time
     end = float(t_all[-1]) if end is None else float(end)

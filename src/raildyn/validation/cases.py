@@ -123,7 +123,7 @@ def _plot(series: list[tuple[Any, str, str, str | None]], x: str, ylabel: str, o
 
 
 def _tfr_model():
-    from raildyn.tfr import compare
+    from raildyn.studies import compare
 
     table, note = compare.reference_table()
     return compare.tfr_model_for(compare.load_case("v15"), table), table, note
@@ -141,7 +141,7 @@ def _tfr_run(speed: float, kink, t_end: float, settings: Settings):
 
 
 def _oscillation(results, kink, speed: float) -> dict[str, float | None]:
-    from raildyn.tfr.compare import run_metrics
+    from raildyn.studies.compare import run_metrics
 
     start = (kink.at + kink.length) / speed  # the kink is behind the wheelset
     return run_metrics(results, start, equilibrium=float(kink.amplitude))
@@ -236,7 +236,7 @@ def case_30(out: Path, settings: Settings) -> CaseResult:
 def case_linear(out: Path, settings: Settings) -> CaseResult:
     """Eigenvalues of the inertial-frame model against speed; TFR cross-check."""
     from raildyn.railway.vehicles import wheelset_in_bogie
-    from raildyn.scenarios import linear
+    from raildyn.studies import linear
     from raildyn.tfr import linear as tfr_linear
 
     case = CaseResult("linear", "Linear stability: eigenvalues against speed (root locus)")
@@ -275,7 +275,7 @@ def case_linear(out: Path, settings: Settings) -> CaseResult:
 
 def case_critical_speed(out: Path, settings: Settings) -> CaseResult:
     """Bisection over constant-speed runs and the ramp (slow deceleration)."""
-    from raildyn.scenarios import critical_speed as cs
+    from raildyn.studies import critical_speed as cs
 
     case = CaseResult("critical_speed", "Critical speed: bisection and ramp")
     if settings.time_domain_model == "inertial":

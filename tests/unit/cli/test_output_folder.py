@@ -45,7 +45,7 @@ def no_simulation(monkeypatch):
         raise AssertionError("the computation started before the output folder was checked")
 
     monkeypatch.setattr("raildyn.simulation.simulate", refuse)
-    monkeypatch.setattr("raildyn.scenarios.sweep.speed_sweep", refuse)
+    monkeypatch.setattr("raildyn.studies.sweep.speed_sweep", refuse)
 
 
 @pytest.mark.parametrize(

@@ -10,7 +10,7 @@ from raildyn.errors import ParameterError
 from raildyn.railway.vehicles.parameters import WheelsetInBogieParameters
 from raildyn.scenarios.config import ScenarioFileError, validate_scenario
 from raildyn.scenarios.definitions import LateralKink, TorqueSequence
-from raildyn.scenarios.sweep import speed_sweep
+from raildyn.studies.sweep import speed_sweep
 
 SIMULATION = {"t_end": 1.0, "output_interval": 0.01}
 

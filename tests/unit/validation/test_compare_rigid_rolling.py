@@ -1,4 +1,4 @@
-"""tfr.compare.rigid_rolling_speed follows the scenario's torque_at(t), steps included.
+"""studies.compare.rigid_rolling_speed follows the scenario's torque_at(t), steps included.
 
 The reference traction/braking sequence has two points at 15 s, 21 s and 31 s; sorting the
 points as (t, M) pairs used to swap them (the torque stayed on after 15 s and 31 s).
@@ -7,7 +7,7 @@ points as (t, M) pairs used to swap them (the torque stayed on after 15 s and 31
 import pytest
 
 from raildyn.scenarios.config import validate_scenario
-from raildyn.tfr.compare import rigid_rolling_speed
+from raildyn.studies.compare import rigid_rolling_speed
 
 ACCELERATION = 5000 / 0.425 / (11200 + 112 / 0.425**2)  # 0.99532 m/s^2
 

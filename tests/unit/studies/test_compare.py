@@ -5,8 +5,8 @@ import json
 import pytest
 
 from raildyn.errors import ScenarioError
+from raildyn.studies.compare import compare
 from raildyn.tfr import linear
-from raildyn.tfr.compare import compare
 
 
 def test_compare_v15_writes_plots_and_a_table_consistent_with_the_linear_modes(tmp_path):
@@ -18,7 +18,7 @@ def test_compare_v15_writes_plots_and_a_table_consistent_with_the_linear_modes(t
     payload = json.loads((tmp_path / "comparison.json").read_text())
     assert payload["differences"]
     # the nonlinear run's wavelength after the kink is the linear hunting mode's
-    from raildyn.tfr.compare import load_case, reference_table, tfr_model_for
+    from raildyn.studies.compare import load_case, reference_table, tfr_model_for
 
     model = tfr_model_for(load_case("v15"), reference_table()[0])
     modes = linear.modes(model, 15.0)

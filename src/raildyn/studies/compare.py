@@ -30,6 +30,8 @@ from raildyn.conventions import GRAVITY
 from raildyn.errors import ParameterError, RaildynError, ScenarioError
 from raildyn.results import metrics
 from raildyn.results.dataset import Results
+from raildyn.scenarios.config import load_scenario_file, validate_scenario
+from raildyn.simulation import run_scenario
 from raildyn.tfr import linear
 from raildyn.tfr.creep_laws import LibraryCreepLaw, creep_law
 from raildyn.tfr.model import TFRModel
@@ -151,7 +153,6 @@ METRIC_UNITS = {
 # ------------------------------------------------------------------ inputs
 def load_case(case: str):
     """The scenario of ``case``: a built-in name of :data:`CASES` or a scenario file path."""
-    from raildyn.scenarios.config import load_scenario_file, validate_scenario
 
     if case in CASES:
         return validate_scenario(CASES[case], source=f"built-in case {case!r}")
@@ -271,19 +272,12 @@ def rigid_rolling_speed(config, t_end: float) -> tuple[np.ndarray, np.ndarray]:
 
 # ------------------------------------------------------------------ models
 def run_inertial(config) -> tuple[Results | None, str]:
-    """Run the scenario in the inertial-frame model, or say why that is not possible."""
+    """Run the scenario in the inertial-frame model: ``(results, "")``, or what it kept
+    and why it failed."""
     try:
-        import raildyn.simulation as simulate_module
-    except ImportError as exc:
-        return None, f"inertial-frame model not available yet ({exc})"
-    for name in ("run_scenario", "simulate_scenario"):
-        runner = getattr(simulate_module, name, None)
-        if runner is not None:
-            try:
-                return runner(config, write=False), ""
-            except RaildynError as exc:
-                return getattr(exc, "results", None), f"inertial-frame run failed: {exc}"
-    return None, "raildyn.simulation has no run_scenario(config); inertial-frame run skipped"
+        return run_scenario(config, write=False), ""
+    except RaildynError as exc:
+        return getattr(exc, "results", None), f"inertial-frame run failed: {exc}"
 
 
 def _amplitude(values: np.ndarray, time: np.ndarray, after: float) -> float:
@@ -455,7 +449,8 @@ def compare(case: str, out_dir: str | Path, critical_speed: bool = True) -> Comp
     -------
     Comparison
         The runs, their metrics and the files written. When the inertial-frame
-        model is not available the TFR side is complete and the note says so.
+        run fails the TFR side is complete, and the note says why (with the
+        inertial-frame results up to the failure, if any).
     """
     config = load_case(case)
     out = Path(out_dir)

@@ -1,4 +1,4 @@
-"""Critical speed by bisection and by the ramp (raildyn.scenarios.critical_speed).
+"""Critical speed by bisection and by the ramp (raildyn.studies.critical_speed).
 
 Synthetic signals with a known growth rate sigma(V) = k (V - Vc) check the logic exactly;
 the TFR model checks bisection against its own linear eigenvalue analysis.
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from raildyn.errors import ParameterError, ScenarioError
-from raildyn.scenarios import critical_speed as cs
+from raildyn.studies import critical_speed as cs
 
 VC, K = 21.0, 0.05  # critical speed (m/s), growth rate slope (1/s per m/s)
 FREQ = 1.5  # Hz
@@ -90,7 +90,7 @@ def test_ramp_refuses_runs_that_only_decay_or_only_grow():
 
 
 def test_tfr_bisection_and_ramp_agree_with_its_linear_critical_speed():
-    from raildyn.tfr import compare
+    from raildyn.studies import compare
     from raildyn.tfr import linear as tfr_linear
 
     table, _ = compare.reference_table()

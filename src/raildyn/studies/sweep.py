@@ -25,7 +25,8 @@ import numpy as np
 
 from raildyn import limits
 from raildyn.errors import ParameterError, RaildynError
-from raildyn.scenarios.definitions import LateralKink
+from raildyn.scenarios.definitions import ConstantSpeed, LateralKink
+from raildyn.simulation import simulate
 
 LOCAL_SCHEDULERS = ("processes", "threads", "synchronous")
 
@@ -79,8 +80,6 @@ def constant_speed_point(
     """
     from raildyn.railway.vehicles import wheelset_in_bogie
     from raildyn.results.metrics import oscillation_metrics
-    from raildyn.scenarios.definitions import ConstantSpeed
-    from raildyn.simulation import simulate
 
     start = time.perf_counter()
     model = wheelset_in_bogie(**(model_options or {}))

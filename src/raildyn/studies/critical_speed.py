@@ -37,6 +37,8 @@ import numpy as np
 
 from raildyn.errors import IntegrationError, ParameterError, ScenarioError, require_positive
 from raildyn.results import metrics
+from raildyn.scenarios.definitions import ConstantSpeed, LateralBump, TorqueSequence
+from raildyn.simulation import simulate
 
 
 @dataclass(frozen=True)
@@ -350,8 +352,6 @@ def inertial_runners(
     start, ``T = a r0 (M + I_y / r0^2)`` for the deceleration ``a`` of rigid
     rolling (the speed is an output of this model; the trace records it).
     """
-    from raildyn.scenarios.definitions import ConstantSpeed, LateralBump, TorqueSequence
-    from raildyn.simulation import simulate
 
     t_end = require_positive("t_end", t_end)
     bump = LateralBump(bump_amplitude, at=bump_at, length=bump_length)

@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 from raildyn.cli import app
 from raildyn.errors import ParameterError
 from raildyn.scenarios.definitions import LateralKink
-from raildyn.scenarios.sweep import constant_speed_point, speed_sweep
+from raildyn.studies.sweep import constant_speed_point, speed_sweep
 
 KINK = LateralKink(0.005, at=2.0)
 

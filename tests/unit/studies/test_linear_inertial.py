@@ -1,4 +1,4 @@
-"""Linearisation of the inertial-frame model about steady rolling (raildyn.scenarios.linear).
+"""Linearisation of the inertial-frame model about steady rolling (raildyn.studies.linear).
 
 Checks: the chart's angle kinematics against finite differences; modes that have closed
 forms (frame bounce, longitudinal and roll on the primary suspension, with the wheelset
@@ -13,7 +13,7 @@ from raildyn.errors import ParameterError
 from raildyn.multibody.rotations import g_matrix
 from raildyn.railway.vehicles import wheelset_in_bogie
 from raildyn.railway.vehicles.parameters import WheelsetInBogieParameters
-from raildyn.scenarios import linear
+from raildyn.studies import linear
 
 PARAMS = WheelsetInBogieParameters()
 FRAME_MASS = 10000.0  # Table 4.2
@@ -107,7 +107,7 @@ def test_frame_roll_mode_is_close_to_the_suspension_roll_closed_form(modes_15):
 
 
 def test_hunting_mode_agrees_with_the_tfr_linear_model(modes_15):
-    from raildyn.tfr import compare
+    from raildyn.studies import compare
     from raildyn.tfr import linear as tfr_linear
 
     table, _ = compare.reference_table()

@@ -184,7 +184,8 @@ def simulate(
         projected onto the constraints; the step size does not depend on it).
     method, rtol, atol, max_step
         Integrator and tolerances (:func:`raildyn.integrate.solver.simulate`);
-        ``"auto"`` switches between DOP853 and BDF on a stiffness test (runs to rest).
+        ``"auto"`` switches between DOP853 and Radau on a stiffness test (runs to rest;
+        :mod:`raildyn.integrate.switching`).
     events
         Further event functions ``g(t, y)`` (``terminal``, ``direction``, ``name``).
         The scenario adds its own (wheel lock, wheelset stopped).

@@ -6,7 +6,7 @@ Formulation
     ``y = [q, s, q_dot, s_dot]`` is integrated by an error-controlled method
     (scipy's DOP853 / RK45 explicit Runge-Kutta pairs, or the implicit Radau IIA
     / BDF for stiff runs), stepped one accepted step at a time. ``method="auto"``
-    switches between DOP853 and BDF on a stiffness test
+    switches between DOP853 and Radau on a stiffness test
     (:mod:`raildyn.integrate.switching`): runs that come to rest are stiff at the end.
 
 Stabilisation (default ``"projection"``)
@@ -69,7 +69,7 @@ from raildyn.integrate.projection import constraint_violation, project_positions
 from raildyn.integrate.switching import StiffnessSwitch
 
 METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF}
-#: DOP853 while not stiff, BDF while stiff (:mod:`raildyn.integrate.switching`).
+#: DOP853 while not stiff, Radau while stiff (:mod:`raildyn.integrate.switching`).
 AUTO = "auto"
 STABILIZATIONS = ("projection", "baumgarte", "none")
 
@@ -220,7 +220,7 @@ def simulate(
         End and start times (s).
     method
         ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``, ``"Radau"``, ``"BDF"``, or
-        ``"auto"``: DOP853 while its step is not limited by stability, BDF while it
+        ``"auto"``: DOP853 while its step is not limited by stability, Radau while it
         is (braking to rest), see :mod:`raildyn.integrate.switching`.
     rtol, atol
         Local error tolerances of the step-size control.

@@ -111,11 +111,7 @@ html_static_path: list[str] = []
 # Every cross-reference must resolve (with -W a broken one fails the build); only
 # the other libraries' objects are let through when their inventories are not loaded.
 nitpicky = True
-nitpick_ignore_regex = [
-    # A reference split over two lines in compiled.py, which is being rewritten;
-    # remove this entry when the new module lands.
-    (r"py:func", r"raildyn\.railway\.wheel_rail\.\s+normal_force_from_multipliers"),
-]
+nitpick_ignore_regex: list[tuple[str, str]] = []
 if not intersphinx_mapping:
     external = r"(numpy|scipy|xarray|matplotlib|collections|os|pathlib|typing|dask|distributed"
     external += r"|pydantic|rich|numba|PIL)(\..*)?"

@@ -22,9 +22,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import raildyn as rd
-from raildyn.scenarios import critical_speed as cs
-from raildyn.scenarios import linear
-from raildyn.tfr import compare
+from raildyn.studies import compare, linear
+from raildyn.studies import critical_speed as cs
 from raildyn.tfr import linear as tfr_linear
 
 inertial = rd.vehicles.wheelset_in_bogie(constant_speed=15.0)

@@ -11,7 +11,7 @@ threads so that the workers share the compiled kernels (a few seconds per run).
 """
 
 import raildyn as rd
-from raildyn.scenarios.sweep import speed_sweep, write_sweep
+from raildyn.studies.sweep import speed_sweep, write_sweep
 
 kink = rd.scenarios.LateralKink(0.005, at=3.0)
 points = speed_sweep([15.0, 25.0, 35.0], t_end=2.0, disturbance=kink, scheduler="threads")

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 
 import raildyn as rd
 from raildyn.railway.irregularities import LateralRamp
-from raildyn.tfr import compare
+from raildyn.studies import compare
 from raildyn.tfr.simulate import simulate_tfr
 
 kink = rd.scenarios.reference_disturbance()

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import os
 import time as _time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -32,7 +33,11 @@ from typing import Any
 import numpy as np
 
 from raildyn.errors import IntegrationError, ParameterError, ScenarioError
+from raildyn.railway.failures import explain_failure
+from raildyn.railway.penetration import penetration_check
 from raildyn.results import Failure, Results
+from raildyn.results.dataset import events_of  # noqa: F401 - part of this module's API
+from raildyn.results.writers import prepare_folder, save_or_keep
 from raildyn.scenarios.definitions import scenario_from_config
 
 #: Number of chunks a run is split into (progress updates and Ctrl-C checks), at most.
@@ -179,7 +184,8 @@ def simulate(
         projected onto the constraints; the step size does not depend on it).
     method, rtol, atol, max_step
         Integrator and tolerances (:func:`raildyn.integrate.solver.simulate`);
-        ``"auto"`` switches between DOP853 and BDF on a stiffness test (runs to rest).
+        ``"auto"`` switches between DOP853 and Radau on a stiffness test (runs to rest;
+        :mod:`raildyn.integrate.switching`).
     events
         Further event functions ``g(t, y)`` (``terminal``, ``direction``, ``name``).
         The scenario adds its own (wheel lock, wheelset stopped).
@@ -187,7 +193,10 @@ def simulate(
         Called as ``progress(t, t_end)`` after each chunk of the run; ``True`` draws
         a rich progress bar with the time remaining (:func:`rich_progress`).
     out
-        Folder to write ``results.nc`` / ``results.csv`` into (atomically).
+        Folder to write ``results.nc`` / ``results.csv`` into (atomically). It is
+        created and checked for writing before the integration (a
+        :class:`ParameterError` naming it otherwise); if writing still fails at the
+        end, the results go to a new temporary folder, named in a ``RuntimeWarning``.
     formats
         Which files to write to ``out``.
 
@@ -220,6 +229,8 @@ def simulate(
     from raildyn.integrate.solver import simulate as integrate
 
     t_end, output_interval = _check_run(t_end, output_interval)
+    if out is not None:
+        out = prepare_folder(out, "out")  # before any computation
     if not all(hasattr(model, a) for a in ("rebuild", "initial_state", "system")):
         raise ParameterError(
             "model", type(model).__name__, "must be a vehicle model, e.g. wheelset_in_bogie()"
@@ -228,7 +239,10 @@ def simulate(
     configured = scenario.configure(model)
     y0 = configured.initial_state(scenario.initial_speed)
     system = configured.system
+    check = penetration_check(system)  # every wheel against its rail, whole profile
     all_events = [*scenario.events(configured), *events]
+    if check is not None:
+        all_events.append(check.event)
     run = _Run(0.0, y0, _initial_multipliers(system, y0))
     auto_start = "DOP853"  # method="auto": each chunk goes on with the last one's method
     failure: Failure | None = None
@@ -249,6 +263,8 @@ def simulate(
             except IntegrationError as exc:
                 if exc.results is not None:
                     run.add(exc.results)
+                exc.cause = explain_failure(str(exc.cause), check, exc.state)
+                exc.args = (f"integration failed at t = {exc.time:.6g} s: {exc.cause}",)
                 error = exc
                 failure = Failure(float(exc.time), str(exc.cause))
                 break
@@ -258,6 +274,9 @@ def simulate(
             if progress is not None:
                 progress(run.last[0], t_end)
             if chunk.status == "event":
+                error = _penetration_error(check, chunk)
+                if error is not None:
+                    failure = Failure(float(error.time), str(error.cause))
                 break
     except KeyboardInterrupt:
         failure = Failure(run.last[0], INTERRUPTED)
@@ -265,11 +284,21 @@ def simulate(
         configured, scenario, run, failure, _time.perf_counter() - wall, output_interval
     )
     if out is not None:
-        results.save(out, formats=tuple(formats))
+        _, message = save_or_keep(results, out, formats)
+        if message is not None:
+            warnings.warn(message, RuntimeWarning, stacklevel=2)
     if error is not None:
         error.results = results
         raise error
     return results
+
+
+def _penetration_error(check, chunk) -> IntegrationError | None:
+    """The error that ends a run whose last event is a wheel passing through its rail."""
+    if check is None or not chunk.events or chunk.events[-1][0] != check.event.name:
+        return None
+    t_event = float(chunk.events[-1][1])
+    return IntegrationError(t_event, check.describe(t_event, chunk.y[-1]))
 
 
 def _on_grid(time: np.ndarray, output_interval: float) -> np.ndarray:
@@ -330,16 +359,6 @@ def _rail_shifts(model, states: np.ndarray, variables) -> np.ndarray:
         if side in irregularities:
             shifts[:, j] = irregularities[side](x_centre + along[:, j])
     return shifts
-
-
-def events_of(results: Results) -> list[tuple[str, float]]:
-    """``[(name, time), ...]`` of the events recorded in ``results.attrs["events"]``."""
-    text = str(results.attrs.get("events", ""))
-    out = []
-    for item in filter(None, (p.strip() for p in text.split(";"))):
-        name, _, when = item.rpartition("@")
-        out.append((name, float(when)))
-    return out
 
 
 # ------------------------------------------------------------- scenario files
@@ -444,7 +463,7 @@ def run_scenario(
         Write the plots of ``[output] plots`` (PNG) next to the results.
     write
         Write anything at all; ``False`` only returns the results (for callers
-        that write their own files, e.g. :func:`raildyn.tfr.compare.compare`).
+        that write their own files, e.g. :func:`raildyn.studies.compare.compare`).
 
     Returns
     -------

@@ -14,6 +14,8 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.compile_cmd import ensure_compiled
+from raildyn.cli.output import output_folder, write_failed
 from raildyn.errors import IntegrationError, RaildynError
 
 #: Default simulated time (s). 10 s (150 m, about eleven hunting wavelengths) took
@@ -71,7 +73,7 @@ def demo_run(out: Path, t_end: float = DEFAULT_T_END, progress=None):
         results = exc.results
         if results is None:
             raise
-    written = [folder / "results.nc", folder / "results.csv"]
+    written = [folder / "results.nc", folder / "results.csv", folder / "results.metadata.json"]
     written += write_plots(results, folder, DEMO_PLOTS, x="distance")
     if len(results) > 1:
         import matplotlib.pyplot as plt
@@ -111,7 +113,9 @@ def demo(
     from raildyn.cli.dynamics_cmd import EXIT_INTERRUPTED, progress_bar
     from raildyn.simulation import INTERRUPTED
 
+    out = output_folder(out)
     try:
+        ensure_compiled()
         with progress_bar(progress) as callback:
             results, written = demo_run(out, t_end, progress=callback)
         if not no_animation and len(results) > 1:
@@ -121,6 +125,8 @@ def demo(
     except RaildynError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=1) from None
+    except OSError as exc:
+        write_failed(exc)
     for path in written:
         typer.echo(str(path))
     typer.echo(repr(results))

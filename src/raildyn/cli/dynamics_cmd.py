@@ -9,6 +9,8 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.compile_cmd import ensure_compiled
+from raildyn.cli.output import output_folder, write_failed
 from raildyn.errors import IntegrationError, RaildynError, ScenarioError
 
 #: Keys of ``raildyn info --json`` (the DOF report of the core issue).
@@ -118,11 +120,12 @@ def run(
     except ScenarioError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2) from None
-    folder = out if out is not None else Path(config.output.folder)
+    folder = output_folder(out if out is not None else Path(config.output.folder))
     typer.echo(
         f"running {scenario_file} to t = {config.simulation.t_end:g} s -> {folder}", err=True
     )
     try:
+        ensure_compiled()
         with progress_bar(progress) as callback:
             results = run_scenario(config, progress=_announced(callback), out=folder, plots=plots)
     except IntegrationError as exc:
@@ -136,6 +139,8 @@ def run(
     except RaildynError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=1) from None
+    except OSError as exc:
+        write_failed(exc)
     if results.partial and results.failure.cause == INTERRUPTED:
         typer.echo(
             f"interrupted at t = {results.failure.time:.6g} s; partial results in {folder}",
@@ -146,5 +151,5 @@ def run(
     for line in run_summary(config, results):
         typer.echo(line)
     for path in sorted(folder.iterdir()):
-        if path.suffix in (".nc", ".csv", ".png"):
+        if path.suffix in (".nc", ".csv", ".png", ".json"):
             typer.echo(str(path))

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
+from raildyn.cli.output import output_folder
 from raildyn.errors import RaildynError
 
 profile_app = typer.Typer(help="Wheel and rail profiles (built-in names or files).")
@@ -32,14 +33,20 @@ def show(
     inclination: Annotated[
         float, typer.Option("--inclination", help="Incline by this slope first (e.g. 0.05).")
     ] = 0.0,
+    units: Annotated[
+        str | None, typer.Option("--units", help="mm (default) or m: lengths of a plain file.")
+    ] = None,
 ) -> None:
     """Plot a profile and its first three derivatives (PNG), like Figs. 4.3-4.6 of the thesis."""
     from raildyn.profiles import library
     from raildyn.profiles.plotting import plot_profile
     from raildyn.profiles.transforms import incline
 
+    out = output_folder(out)
     try:
         options = {"kind": kind} if kind else {}
+        if units:
+            options["units"] = units
         profile = library.get_or_read(name_or_file, **options)
         if inclination:
             profile = incline(profile, inclination)

@@ -371,3 +371,13 @@ class Results:
         from raildyn.results.animation import animate
 
         return animate(self, out, **options)
+
+
+def events_of(results: Results) -> list[tuple[str, float]]:
+    """``[(name, time), ...]`` of the events recorded in ``results.attrs["events"]``."""
+    text = str(results.attrs.get("events", ""))
+    out = []
+    for item in filter(None, (p.strip() for p in text.split(";"))):
+        name, _, when = item.rpartition("@")
+        out.append((name, float(when)))
+    return out

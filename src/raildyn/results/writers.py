@@ -11,6 +11,7 @@ it was.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import tempfile
 from collections.abc import Callable, Iterator
@@ -63,12 +64,68 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         yield tmp
         with open(tmp, "rb+") as handle:
             os.fsync(handle.fileno())
+        os.chmod(tmp, file_mode())  # mkstemp makes it 0600; a new file gets 0666 & ~umask
         os.replace(tmp, destination)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
     _fsync_directory(folder)
+
+
+def file_mode() -> int:
+    """Permissions of a newly created file: ``0o666`` less the process's umask (POSIX)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def prepare_folder(path: str | os.PathLike, name: str = "out") -> Path:
+    """Create the output folder ``path`` if needed and check that files can be written in it.
+
+    Called before any computation, so that a mistake in the folder does not cost
+    the results. Raises :class:`ParameterError` naming ``name`` and the path when
+    ``path`` is an existing file, cannot be created, or is not writable.
+    """
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise ParameterError(name, str(path), "is an existing file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(name, str(path), f"cannot be created ({_reason(exc)})") from None
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".raildyn-write-test.", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ParameterError(name, str(path), f"is not writable ({_reason(exc)})") from None
+    return folder
+
+
+def _reason(exc: OSError) -> str:
+    text = exc.strerror or type(exc).__name__
+    return f"{text}: {exc.filename}" if exc.filename else text
+
+
+def save_or_keep(results, folder: str | os.PathLike, formats=("netcdf", "csv")):
+    """``results.save(folder)``; if that fails, save to a new temporary folder instead.
+
+    Returns ``(folder written, None)`` or ``(temporary folder, message)`` where the
+    message says why ``folder`` failed and where the results are (the caller shows
+    it; the results of a long run are never lost to a full disk or a folder removed
+    during the run).
+    """
+    try:
+        results.save(folder, formats=tuple(formats))
+        return Path(folder), None
+    except OSError as exc:
+        kept = Path(tempfile.mkdtemp(prefix="raildyn-results-"))
+        results.save(kept, formats=tuple(formats))
+        return kept, (
+            f"could not write the results to {str(folder)!r} ({_reason(exc)}); "
+            f"they are kept in {str(kept)!r}"
+        )
 
 
 def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> Path:
@@ -137,24 +194,44 @@ def csv_table(dataset: xr.Dataset) -> tuple[list[str], np.ndarray]:
     return headers, np.column_stack(columns)
 
 
-def write_csv(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write ``dataset`` as a CSV table at ``path``, atomically.
+def metadata_path(csv_path: str | os.PathLike) -> Path:
+    """The sidecar of a CSV file: ``results.csv`` -> ``results.metadata.json``."""
+    return Path(csv_path).with_suffix(".metadata.json")
 
-    The first lines are comments (``#``) with the dataset's scalar attributes (array
-    attributes, such as the sampled profiles, are in the netCDF file only), then one
-    header line (names carry the SI unit, see :func:`csv_table`), then one row
-    per output time, numbers in ``repr`` precision (17 significant digits).
+
+def write_csv(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``dataset`` as a plain CSV table at ``path``, and its attributes beside it.
+
+    One header line (names carry the SI unit, see :func:`csv_table`), then one row
+    per output time, numbers in ``repr`` precision (17 significant digits): the file
+    opens with ``pandas.read_csv(path)`` as it is. The dataset attributes (model,
+    scenario, events, failure, ...) go to the JSON sidecar :func:`metadata_path`
+    (array attributes, such as the sampled profiles, are in the netCDF file only).
+    Both atomically.
     """
     headers, table = csv_table(dataset)
 
     def write(tmp: Path) -> None:
         with open(tmp, "w", encoding="utf-8", newline="\n") as handle:
-            for key, value in dataset.attrs.items():
-                if value is None or np.ndim(value) > 0:  # arrays (profiles): netCDF only
-                    continue
-                text = " ".join(str(value).split())  # one line per attribute
-                handle.write(f"# {key}: {text}\n")
             handle.write(",".join(headers) + "\n")
             np.savetxt(handle, table, delimiter=",", fmt="%.17g")
 
+    attrs = {
+        key: _json_value(value)
+        for key, value in dataset.attrs.items()
+        if value is not None and np.ndim(value) == 0  # arrays (profiles): netCDF only
+    }
+
+    def write_metadata(tmp: Path) -> None:
+        tmp.write_text(json.dumps(attrs, indent=2) + "\n", encoding="utf-8")
+
+    write_atomically(metadata_path(path), write_metadata)
     return write_atomically(path, write)
+
+
+def _json_value(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value if isinstance(value, str | int | float | bool | list | dict) else str(value)

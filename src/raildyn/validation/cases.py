@@ -123,7 +123,7 @@ def _plot(series: list[tuple[Any, str, str, str | None]], x: str, ylabel: str, o
 
 
 def _tfr_model():
-    from raildyn.tfr import compare
+    from raildyn.studies import compare
 
     table, note = compare.reference_table()
     return compare.tfr_model_for(compare.load_case("v15"), table), table, note
@@ -141,7 +141,7 @@ def _tfr_run(speed: float, kink, t_end: float, settings: Settings):
 
 
 def _oscillation(results, kink, speed: float) -> dict[str, float | None]:
-    from raildyn.tfr.compare import run_metrics
+    from raildyn.studies.compare import run_metrics
 
     start = (kink.at + kink.length) / speed  # the kink is behind the wheelset
     return run_metrics(results, start, equilibrium=float(kink.amplitude))
@@ -236,7 +236,7 @@ def case_30(out: Path, settings: Settings) -> CaseResult:
 def case_linear(out: Path, settings: Settings) -> CaseResult:
     """Eigenvalues of the inertial-frame model against speed; TFR cross-check."""
     from raildyn.railway.vehicles import wheelset_in_bogie
-    from raildyn.scenarios import linear
+    from raildyn.studies import linear
     from raildyn.tfr import linear as tfr_linear
 
     case = CaseResult("linear", "Linear stability: eigenvalues against speed (root locus)")
@@ -275,7 +275,7 @@ def case_linear(out: Path, settings: Settings) -> CaseResult:
 
 def case_critical_speed(out: Path, settings: Settings) -> CaseResult:
     """Bisection over constant-speed runs and the ramp (slow deceleration)."""
-    from raildyn.scenarios import critical_speed as cs
+    from raildyn.studies import critical_speed as cs
 
     case = CaseResult("critical_speed", "Critical speed: bisection and ramp")
     if settings.time_domain_model == "inertial":
@@ -595,10 +595,10 @@ def _variable_speed_run(initial_speed, torque, field, settings):
 
 def _predicted_turns(results, start, torque_before, torque_after):
     """The quasi-steady linear prediction of the run read by the run's own estimator
-    (:func:`raildyn.scenarios.critical_speed.predicted_envelope_growth`), the hunting
+    (:func:`raildyn.studies.critical_speed.predicted_envelope_growth`), the hunting
     curves used and the linear onsets of the torque after the step."""
     from raildyn.results.metrics import stability_boundaries
-    from raildyn.scenarios.critical_speed import hunting_curve, predicted_envelope_growth
+    from raildyn.studies.critical_speed import hunting_curve, predicted_envelope_growth
 
     constant = wheelset_in_bogie_constant()
     t = results.time
@@ -620,9 +620,9 @@ def _predicted_turns(results, start, torque_before, torque_after):
 def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, settings, field=0.0):
     """A torque step at 2.5 s (or a longitudinal field, no torque) after a lateral bump;
     where the hunting envelope turns, and where the linear model predicts it."""
-    from raildyn.scenarios import linear
     from raildyn.scenarios.summaries import envelope_growth_against_speed
     from raildyn.simulation import events_of
+    from raildyn.studies import linear
 
     case = CaseResult(name, title)
     amplitude, at, length = VARIABLE_SPEED_BUMP
@@ -791,7 +791,7 @@ def case_critical_speed_torque(out: Path, settings: Settings) -> CaseResult:
     """Linear critical speed at constant speed against a constant axle torque, with Polach's
     and with Kalker's linear creep law; the rate term of a changing speed."""
     from raildyn.railway.vehicles import wheelset_in_bogie
-    from raildyn.scenarios import linear
+    from raildyn.studies import linear
 
     case = CaseResult("critical_speed_torque", "Linear critical speed against the axle torque")
     torques = np.array([-1.0, -0.5, 0.0, 0.5, 1.0]) * VARIABLE_SPEED_TORQUE

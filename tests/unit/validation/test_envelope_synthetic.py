@@ -8,10 +8,10 @@ rate and frequency (issue 13: is the variable-speed turning speed a method artef
 * the slowly varying oscillator ``x'' + omega(t)^2 x = 0`` (``omega ~ V``): its
   displacement amplitude goes as ``omega^-1/2``, so the estimator reads
   ``-(1/2) (dV/dt) / V`` (the adiabatic invariant ``E / omega``), and the WKB drift
-  coefficient of :func:`raildyn.scenarios.linear.drift_of` is ``-1 / (2 V)``; a
+  coefficient of :func:`raildyn.studies.linear.drift_of` is ``-1 / (2 V)``; a
   first-order system ``x' = V B x`` (the kinematic wheelset: a fixed wavelength)
   has no drift;
-* :func:`raildyn.scenarios.critical_speed.predicted_envelope_growth`: a ramp across a
+* :func:`raildyn.studies.critical_speed.predicted_envelope_growth`: a ramp across a
   curve's onset is read at the onset; a step from a decaying to a growing curve is read
   after the step, within the estimator's window.
 """
@@ -22,13 +22,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from raildyn.scenarios import linear
-from raildyn.scenarios.critical_speed import (
+from raildyn.scenarios.summaries import envelope_growth
+from raildyn.studies import linear
+from raildyn.studies.critical_speed import (
     HuntingCurve,
     predicted_envelope_growth,
     synthetic_oscillation,
 )
-from raildyn.scenarios.summaries import envelope_growth
 
 WAVELENGTH = 13.9  # m, the stand-in's hunting wavelength
 SLOPE = 0.025  # d sigma / dV (1/m) near the onset

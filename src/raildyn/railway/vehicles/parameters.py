@@ -1,7 +1,7 @@
 """Parameters of the wheelset-in-bogie model, validated on construction.
 
-Defaults are the reference case (thesis chapter 4, Tables 4.1 and 4.2, as read
-in ``shared/reference/reference_case.md``): a 1200 kg wheelset connected to a
+Defaults are the reference case (thesis chapter 4, Tables 4.1 and 4.2; the source
+is :data:`raildyn.validation.reference.REFERENCE_SOURCE`): a 1200 kg wheelset connected to a
 10 000 kg sprung mass (the bogie frame) by linear springs and dampers in x, y
 and z, one set on each side, 0.7 m apart laterally, attached on the axle axis.
 """
@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from raildyn.errors import ParameterError, require_positive
+from raildyn.limits import FRICTION
 
 
 @dataclass(frozen=True)
@@ -117,9 +118,7 @@ class WheelsetInBogieParameters:
         self.wheelset.validate("wheelset")
         self.bogie_frame.validate("bogie_frame")
         self.suspension.validate("suspension")
-        mu = require_positive("friction", self.friction)
-        if mu >= 2.0:
-            raise ParameterError("friction", self.friction, "must be below 2 (dry steel ~0.5)")
+        FRICTION.check("friction", self.friction)
         if not np.isfinite(self.frame_height):
             raise ParameterError("frame_height", self.frame_height, "must be finite")
 

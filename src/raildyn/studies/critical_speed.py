@@ -37,6 +37,8 @@ import numpy as np
 
 from raildyn.errors import IntegrationError, ParameterError, ScenarioError, require_positive
 from raildyn.results import metrics
+from raildyn.scenarios.definitions import ConstantSpeed, LateralBump, TorqueSequence
+from raildyn.simulation import simulate
 
 
 @dataclass(frozen=True)
@@ -350,8 +352,6 @@ def inertial_runners(
     start, ``T = a r0 (M + I_y / r0^2)`` for the deceleration ``a`` of rigid
     rolling (the speed is an output of this model; the trace records it).
     """
-    from raildyn.scenarios.definitions import ConstantSpeed, LateralBump, TorqueSequence
-    from raildyn.simulation import simulate
 
     t_end = require_positive("t_end", t_end)
     bump = LateralBump(bump_amplitude, at=bump_at, length=bump_length)
@@ -407,7 +407,7 @@ class HuntingCurve:
     ----------
     torque
         Axle torque (N m) of the linearisation (steady rolling with it at constant
-        speed, :func:`raildyn.scenarios.linear.linearise`).
+        speed, :func:`raildyn.studies.linear.linearise`).
     speeds
         Speeds (m/s), increasing, at least 2.
     eigenvalues
@@ -432,7 +432,7 @@ class HuntingCurve:
 def hunting_curve(model, speeds, torque: float = 0.0) -> HuntingCurve:
     """:class:`HuntingCurve` of the inertial-frame model at ``speeds`` (m/s) and a constant
     axle ``torque`` (N m), each eigenvalue the one nearest its neighbour's."""
-    from raildyn.scenarios import linear
+    from raildyn.studies import linear
 
     speeds = np.sort(np.asarray(speeds, dtype=float))
     if speeds.size < 2:
@@ -464,7 +464,7 @@ def predicted_envelope_growth(time, speed, torque, curves, window_peaks: int = 6
     For a slowly varying speed and torque the hunting envelope grows at ``sigma(V(t),
     T(t))``, the real part of the hunting eigenvalue at constant speed with that
     torque, and turns at ``omega(V, T)`` (its imaginary part); the rate term of the
-    changing speed (:func:`raildyn.scenarios.linear.amplitude_drift`) is below 1e-3
+    changing speed (:func:`raildyn.studies.linear.amplitude_drift`) is below 1e-3
     1/s per m/s^2 for this model and left out. The synthetic
     :func:`synthetic_oscillation` is read with the same estimator as the run, so its
     window (``window_peaks`` half-cycle peaks) and its straddling of a torque step are

@@ -1,5 +1,5 @@
 """Linearisation about steady rolling with a constant axle torque at constant speed
-(raildyn.scenarios.linear, issue 13).
+(raildyn.studies.linear, issue 13).
 
 Checks: the steady state found is steady (accelerations zero) and is pure rolling
 without torque; with Kalker's linear law the wheel's creepage ``d_omega r / V`` is odd
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from raildyn.railway.vehicles import wheelset_in_bogie
-from raildyn.scenarios import linear
+from raildyn.studies import linear
 
 TORQUE = 5000.0  # N m
 R0 = 0.42482  # rolling radius at the stand-in's contact (m), docs/validation.md

@@ -23,7 +23,7 @@ from collections.abc import Callable
 #: Modules whose kernels a run of the reference model compiles (model, contact,
 #: geometry, assembly); a cold cache shows there first.
 KEY_MODULES = (
-    "raildyn.railway.vehicles.compiled",
+    "raildyn.railway.engine",
     "raildyn.railway.wheel_rail",
     "raildyn.contact.geometry",
     "raildyn.multibody.assembly",

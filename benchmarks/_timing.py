@@ -28,8 +28,15 @@ def per_call(function, repeats: int, batches: int = 5) -> float:
 
 
 def write_results(name: str, figures: dict) -> Path:
-    """Write ``figures`` (with the machine's description) atomically to ``results/<name>.json``."""
+    """Write ``figures`` (with the machine's description) atomically to ``results/<name>.json``.
+
+    A benchmark that did not time :func:`calibration_solve63_us` itself gets it timed
+    here, in the same run, so that every result file can be compared across machines.
+    """
     RESULTS_DIR.mkdir(parents=True, exist_ok=True)
+    if "calibration_solve63_us" not in figures:  # every result file carries the calibration
+        figures = {"calibration_solve63_us": calibration_solve63_us(), **figures}
+        print(f"calibration: dense 63 x 63 numpy solve {figures['calibration_solve63_us']:.1f} us")
     payload = {
         "machine": {"python": platform.python_version(), "processor": platform.processor()},
         **figures,

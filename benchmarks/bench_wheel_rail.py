@@ -1,8 +1,8 @@
 """Timing of the wheel/rail contact constraint (printed and written to
 benchmarks/results/wheel_rail.json).
 
-* both contacts' ``C, C_q, C_s, Q_d`` through :class:`WheelsetContactPair` (one compiled
-  call into preallocated arrays, as the dynamics' right-hand side uses it);
+* both contacts' ``C, C_q, C_s, Q_d`` through one Python call of
+  :func:`contact_pair_kernel` into preallocated arrays;
 * the same inside a compiled loop (the kernel's own cost, without the Python call);
 * two :class:`WheelRailConstraint` objects through the multibody ``blocks`` interface
   (argument checks, fresh arrays), the path of the generic system assembly.
@@ -27,7 +27,6 @@ from raildyn.railway.irregularities import LateralBump
 from raildyn.railway.reference_case import reference_track, reference_wheelset_profiles
 from raildyn.railway.wheel_rail import (
     WheelRailConstraint,
-    WheelsetContactPair,
     contact_pair_kernel,
     static_contact,
     wheelset_contacts,
@@ -57,23 +56,27 @@ def main() -> dict:
     rails_dot = np.zeros((2, 7))
     s_dot = np.array([0.0, 0.001, speed, 0.001, 0.0, 0.001, speed, 0.001])
 
-    pair = WheelsetContactPair(contacts)
-    pair.evaluate(q_w, rails, s, q_w_dot, rails_dot, s_dot)
-    pair_us = 1e6 * per_call(lambda: pair.evaluate(q_w, rails, s, q_w_dot, rails_dot, s_dot), 20000)
-
     right, left = contacts
+    numbers = np.array(
+        [
+            right.wheel.nominal_radius,
+            left.wheel.nominal_radius,
+            right.wheel.tape_circle_offset,
+            left.wheel.tape_circle_offset,
+        ]
+    )
     args = (
         q_w, rails[0], rails[1], s, q_w_dot, rails_dot[0], rails_dot[1], s_dot,
         right._wheel_breaks, right._wheel_coefficients,
-        left._wheel_breaks, left._wheel_coefficients, pair._wheel_numbers,
+        left._wheel_breaks, left._wheel_coefficients, numbers,
         right._rail_breaks, right._rail_coefficients,
         left._rail_breaks, left._rail_coefficients,
         right._irregularity, left._irregularity,
     )  # fmt: skip
-    outputs = (
-        pair.residual, pair.jacobian_wheelset, pair.jacobian_rails,
-        pair.jacobian_surface, pair.quadratic_velocity_term,
-    )  # fmt: skip
+    outputs = (np.empty(10), np.empty((10, 7)), np.empty((10, 7)), np.empty((10, 4)), np.empty(10))
+    contact_pair_kernel(*args, *outputs)
+    pair_us = 1e6 * per_call(lambda: contact_pair_kernel(*args, *outputs), 20000)
+
     _pair_loop(1, args, outputs)
     loops = 200000
     start = time.perf_counter()

@@ -245,7 +245,8 @@ def flange_face(wheel: Profile, depth: float) -> float | None:
     (``u < 0``) at which the radius has grown by ``depth``: there the flange
     meets the rail's gauge point (:data:`DEFAULT_GAUGE_DEPTH` below the top) when
     the tape circle rests on the rail. ``None`` for a wheel without a flange that
-    high (a conical test wheel).
+    high (a conical test wheel), or when the profile is not steeper than 45 degrees there
+    (a tread, not a flange face: real flange faces are at 60-75 degrees).
     """
     lo, _ = wheel.domain
     u = np.linspace(0.0, lo, max(int(np.ceil(-lo / 5e-5)), 2) + 1)
@@ -253,7 +254,8 @@ def flange_face(wheel: Profile, depth: float) -> float | None:
     if lo >= 0.0 or above.size == 0 or above[0] == 0:
         return None
     k = int(above[0])
-    return float(brentq(lambda x: float(wheel(x)) - depth, u[k], u[k - 1], xtol=1e-9))
+    face = float(brentq(lambda x: float(wheel(x)) - depth, u[k], u[k - 1], xtol=1e-9))
+    return face if abs(float(wheel(face, 1))) > 1.0 else None
 
 
 def check_wheelset_fits(track: Track, wheelset: WheelsetProfiles) -> None:

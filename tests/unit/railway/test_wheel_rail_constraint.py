@@ -310,18 +310,45 @@ def test_constraint_with_ground_rail_has_wheelset_columns_only():
     np.testing.assert_allclose(constraint.initial_surface_parameters(), s[0:4])
 
 
+def _pair_evaluate(contacts, q_w, rails, s, q_w_dot, rails_dot, s_dot):
+    """Both contacts through contact_pair_kernel: (status, C, C_q wheelset, C_q rails, C_s, Q_d)."""
+    from raildyn.railway.wheel_rail import contact_pair_kernel
+
+    right, left = contacts
+    numbers = np.array(
+        [
+            right.wheel.nominal_radius,
+            left.wheel.nominal_radius,
+            right.wheel.tape_circle_offset,
+            left.wheel.tape_circle_offset,
+        ]
+    )
+    out = (np.empty(10), np.empty((10, 7)), np.empty((10, 7)), np.empty((10, 4)), np.empty(10))
+    status = contact_pair_kernel(
+        q_w, rails[0], rails[1], s, q_w_dot, rails_dot[0], rails_dot[1], s_dot,
+        right._wheel_breaks, right._wheel_coefficients,
+        left._wheel_breaks, left._wheel_coefficients, numbers,
+        right._rail_breaks, right._rail_coefficients,
+        left._rail_breaks, left._rail_coefficients,
+        right._irregularity, left._irregularity, *out,
+    )  # fmt: skip
+    return (status, *out)
+
+
 def test_pair_kernel_equals_the_single_contacts():
-    from raildyn.railway.wheel_rail import WheelsetContactPair
+    from raildyn.railway.wheel_rail import OK
 
     _, _, contacts = make_contacts(curved_wheel(), circular_head(0.08), irregular=True)
-    pair = WheelsetContactPair(contacts)
     rng = np.random.default_rng(5)
     q_w, s = static_contact(contacts, 0.002, yaw=0.004, pitch=0.5, longitudinal_position=1.0)
     q_w_dot = rng.normal(size=7)
     rails = np.array([c.rail.body_coordinates() for c in contacts])
     rails_dot = rng.normal(0, 0.01, (2, 7))
     s_dot = rng.normal(size=8)
-    c, cq_w, cq_r, cs, qd = pair.evaluate(q_w, rails, s, q_w_dot, rails_dot, s_dot)
+    status, c, cq_w, cq_r, cs, qd = _pair_evaluate(
+        contacts, q_w, rails, s, q_w_dot, rails_dot, s_dot
+    )
+    assert status == OK
     for k, contact in enumerate(contacts):
         single = contact.evaluate(
             q_w, rails[k], s[4 * k : 4 * k + 4], q_w_dot, rails_dot[k], s_dot[4 * k : 4 * k + 4]
@@ -333,6 +360,8 @@ def test_pair_kernel_equals_the_single_contacts():
         np.testing.assert_array_equal(cs[rows], single.jacobian_surface)
         np.testing.assert_array_equal(qd[rows], single.quadratic_velocity_term)
     s_bad = s.copy()
-    s_bad[5] = 1.0
+    s_bad[5] = 1.0  # the left wheel's u_w off its profile: status code in the tens
+    status = _pair_evaluate(contacts, q_w, rails, s_bad, q_w_dot, rails_dot, s_dot)[0]
+    assert status % 10 == OK and status // 10 != OK
     with pytest.raises(ContactError, match="left wheel"):
-        pair.evaluate(q_w, rails, s_bad, q_w_dot, rails_dot, s_dot)
+        contacts[1]._raise_outside(status // 10, s_bad[4:8])

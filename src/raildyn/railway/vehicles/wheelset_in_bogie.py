@@ -199,17 +199,6 @@ class WheelsetInBogie:
         return float(2.0 * (g_bar_matrix(theta) @ theta_dot)[1])
 
 
-def _rail_body(side: Side, contact) -> RigidBody:
-    coordinates = contact.contact.rail.body_coordinates()
-    return RigidBody(
-        name=f"{side.label}_rail",
-        mass=RAIL_MASS,
-        inertia=[1.0, 1.0, 1.0],
-        initial_position=coordinates[0:3],
-        initial_orientation=coordinates[3:7],
-    )
-
-
 def _suspension(parameters, wheelset, frame) -> list[LinearSpringDamper]:
     """Table 4.1: a spring and damper along x, y, z on each side, on the axle axis."""
     susp = parameters.suspension

@@ -1,4 +1,4 @@
-"""raildyn.integrate: consistent initial conditions, stabilised integration, events."""
+"""raildyn.integrate: consistent initial conditions, stabilized integration, events."""
 
 from raildyn.integrate.events import (
     Event,

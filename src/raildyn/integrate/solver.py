@@ -9,7 +9,7 @@ Formulation
     switches between DOP853 and Radau on a stiffness test
     (:mod:`raildyn.integrate.switching`): runs that come to rest are stiff at the end.
 
-Stabilisation (default ``"projection"``)
+Stabilization (default ``"projection"``)
     After each accepted step whose constraint violation exceeds
     ``projection_tolerance``, the state is projected back: Newton on positions
     (``C = 0``) then the linear velocity correction (``C_dot = 0``), both
@@ -19,7 +19,7 @@ Stabilisation (default ``"projection"``)
     model, and do not stop the drift of the Euler-parameter norm of a body
     spinning at 58 rad/s as reliably; see ``docs/multibody.md`` for the
     measurements). ``"baumgarte"`` uses the system's Baumgarte terms instead,
-    ``"none"`` turns stabilisation off (for comparisons).
+    ``"none"`` turns stabilization off (for comparisons).
 
 Output and events
     Output at a fixed interval from the dense output of each step (projected
@@ -393,7 +393,7 @@ def simulate(
                 if out_times is None or recorder.t[-1] < stop_at:
                     recorder.add(stop_at, y_stop)
                 return finish("event", f"terminal event at t = {stop_at:.6g} s")
-            # stabilisation of the accepted state
+            # stabilization of the accepted state
             fast = _compiled_stabiliser(system, stabilization)
             if fast is not None:  # one compiled call: violation and, if needed, projection
                 y_proj, pos, vel, projected = fast(t_new, y_new, projection_tolerance)

@@ -1,4 +1,4 @@
-"""Force elements: generalised forces ``Q_e`` on the bodies from ``(q, q_dot, t)``.
+"""Force elements: generalized forces ``Q_e`` on the bodies from ``(q, q_dot, t)``.
 
 Interface (:class:`ForceElement`)
     ``bodies`` (in order) and ``generalized_forces(q, qd, t)`` -> ``Q`` (7 n_bodies,)
@@ -35,7 +35,7 @@ SPRING_DAMPER_CODE = 1
 
 
 def point_force_to_generalized(theta, point, force, moment=None) -> np.ndarray:
-    """Generalised force (7,) of an inertial force at a body point, plus a moment.
+    """Generalized force (7,) of an inertial force at a body point, plus a moment.
 
     Parameters
     ----------
@@ -71,7 +71,7 @@ class ForceElement(ABC):
 
     @abstractmethod
     def generalized_forces(self, q, qd, t) -> np.ndarray:
-        """Generalised forces (7 n_bodies,) on the local coordinates."""
+        """Generalized forces (7 n_bodies,) on the local coordinates."""
 
     def kernel_parameters(self) -> np.ndarray:
         """Packed float parameters of the compiled path (12,)."""

@@ -233,7 +233,7 @@ def body_quadratic_velocity(inertia: np.ndarray, theta: np.ndarray, theta_dot: n
 
 @numba.njit(cache=True)
 def point_force_generalized(theta: np.ndarray, u_bar: np.ndarray, force: np.ndarray):
-    """Generalised force (7,) of an inertial ``force`` acting at body point ``u_bar``.
+    """Generalized force (7,) of an inertial ``force`` acting at body point ``u_bar``.
 
     Virtual work ``F . delta r`` with ``delta r = delta R - 2 A u_bar~ G_bar delta theta``
     (Shabana eq. 7.144) gives ``Q_R = F`` and
@@ -252,7 +252,7 @@ def point_force_generalized(theta: np.ndarray, u_bar: np.ndarray, force: np.ndar
 
 @numba.njit(cache=True)
 def moment_generalized(theta: np.ndarray, moment: np.ndarray) -> np.ndarray:
-    """Generalised force (4,) on theta of an inertial moment: ``Q_theta = 2 G^T M``.
+    """Generalized force (4,) on theta of an inertial moment: ``Q_theta = 2 G^T M``.
 
     Equivalent to ``2 G_bar^T M_bar`` with ``M_bar = A^T M`` (Shabana eq. 7.97).
     """

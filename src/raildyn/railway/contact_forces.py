@@ -165,8 +165,8 @@ class WheelRailCreepForces:
         return out
 
     def __call__(self, t, q, s, qd, sd, multipliers):
-        """Generalised forces ``(Q_q, None)`` of the creep forces (state-force protocol)."""
-        generalised = np.zeros(q.size)
+        """Generalized forces ``(Q_q, None)`` of the creep forces (state-force protocol)."""
+        generalized = np.zeros(q.size)
         for contact, state in zip(
             self.contacts, self.states(t, q, s, qd, sd, multipliers), strict=True
         ):
@@ -174,7 +174,7 @@ class WheelRailCreepForces:
                 continue
             cols = self._columns(contact)
             ss = self.system.surface_slice(contact)
-            generalised[cols] += contact.generalised_forces(
+            generalized[cols] += contact.generalized_forces(
                 q[cols], s[ss], state.force, state.moment
             )
-        return generalised, None
+        return generalized, None

@@ -1,7 +1,7 @@
 """The wheel/rail contact constraint of the inertial-frame model, and its forces.
 
 Formulation: the constraint contact formulation with surface parameters as
-extra (non-generalised) coordinates (Shabana & Sany 2001; Shabana, Zaazaa &
+extra (non-generalized) coordinates (Shabana & Sany 2001; Shabana, Zaazaa &
 Sugiyama, *Railroad Vehicle Dynamics: A Computational Approach*, 2008, ch. 4;
 the program RBD of the reference thesis, ch. 3-4). Each contact has four surface
 parameters ``s = [phi, u_w, x, u_r]`` (wheel angle and lateral profile
@@ -613,16 +613,16 @@ class WheelRailContact:
 
     # -- forces ------------------------------------------------------------------------
 
-    def generalised_forces(
+    def generalized_forces(
         self, wheelset_q, rail_q, surface, force, moment=None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Generalised forces (7,), (7,) on wheelset and rail of a contact force.
+        """Generalized forces (7,), (7,) on wheelset and rail of a contact force.
 
         ``force`` (N) and ``moment`` (N m), inertial, act on the wheel at its material
         point at the contact; ``-force`` and ``-moment`` act on the rail at its
         material point. ``Q_R = F``, ``Q_theta = 2 G_bar^T (u_bar x A^T F) + 2 G^T M``
         (Shabana, *Computational Dynamics*, eqs. 7.144 and 7.97). The surface
-        parameters get no generalised force: the force acts at material points of
+        parameters get no generalized force: the force acts at material points of
         the bodies, and a virtual change of ``s`` moves the contact point over the
         surfaces, not any material point (Shabana, Zaazaa & Sugiyama 2008, ch. 5).
         """
@@ -886,14 +886,14 @@ class WheelRailConstraint(Constraint):
         qw, qr, qwd, qrd = self._split(q, qd)
         return self.contact.kinematics(qw, qr, s, qwd, qrd)
 
-    def generalised_forces(self, q, s, force, moment=None) -> np.ndarray:
-        """Local generalised force (7 n_bodies,) of a contact force on the wheel.
+    def generalized_forces(self, q, s, force, moment=None) -> np.ndarray:
+        """Local generalized force (7 n_bodies,) of a contact force on the wheel.
 
-        See :meth:`WheelRailContact.generalised_forces`; the rail's part is dropped
+        See :meth:`WheelRailContact.generalized_forces`; the rail's part is dropped
         when the rail is ground. Zero on the surface parameters.
         """
         qw, qr, _, _ = self._split(q, np.zeros(np.size(q)))
-        q_wheelset, q_rail = self.contact.generalised_forces(qw, qr, s, force, moment)
+        q_wheelset, q_rail = self.contact.generalized_forces(qw, qr, s, force, moment)
         if len(self.bodies) == 1:
             return q_wheelset
         return np.concatenate((q_wheelset, q_rail))

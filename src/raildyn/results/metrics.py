@@ -27,7 +27,7 @@ Method in brief
 * **Phase lag** of a second signal behind the first: both are fitted by least
   squares with ``exp(s t) (a cos wt + b sin wt) + c`` at the complex frequency
   ``s + i w`` of the first signal (the cross-spectrum at the dominant frequency,
-  generalised to a decaying or growing mode); the lag is the difference of the
+  generalized to a decaying or growing mode); the lag is the difference of the
   fitted phases.
 
 Functions that cannot give an answer (no oscillation, too few peaks) raise

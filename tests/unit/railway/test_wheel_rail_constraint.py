@@ -256,7 +256,7 @@ def test_kinematics_of_pure_rolling_and_the_contact_frame():
         assert kin.wheel_profile_angle == pytest.approx(delta)
 
 
-def test_generalised_forces_do_the_virtual_work_of_the_contact_force():
+def test_generalized_forces_do_the_virtual_work_of_the_contact_force():
     _, _, contacts = make_contacts(curved_wheel(), circular_head(0.08), irregular=True)
     q_w, s = static_contact(contacts, 0.002, yaw=0.003, pitch=1.0, longitudinal_position=1.0)
     rng = np.random.default_rng(3)
@@ -265,7 +265,7 @@ def test_generalised_forces_do_the_virtual_work_of_the_contact_force():
     q = np.concatenate((q_w, contact.rail.body_coordinates()))
     surface = s[4:8]
     force, moment = rng.normal(size=3) * 1e4, rng.normal(size=3) * 10.0
-    generalised = constraint.generalised_forces(q, surface, force, moment)
+    generalized = constraint.generalized_forces(q, surface, force, moment)
     kin = constraint.kinematics(q, surface, np.zeros(14))
     # Material points of the two bodies at the contact, in body coordinates.
     wheel_body = rotation_h(q[3:7]).T @ (kin.point - q[0:3])
@@ -284,7 +284,7 @@ def test_generalised_forces_do_the_virtual_work_of_the_contact_force():
             )
             rotation = 2.0 * g_mat(qb[3:7]) @ dqb[3:7]  # inertial virtual rotation
             work += f @ dr + m @ rotation
-        assert generalised @ dq == pytest.approx(work, rel=1e-7)
+        assert generalized @ dq == pytest.approx(work, rel=1e-7)
 
 
 @pytest.mark.parametrize(

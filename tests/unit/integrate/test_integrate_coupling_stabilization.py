@@ -1,4 +1,4 @@
-"""Multiplier-dependent forces (fixed point vs lagging) and constraint stabilisation."""
+"""Multiplier-dependent forces (fixed point vs lagging) and constraint stabilization."""
 
 import numpy as np
 import pytest
@@ -101,7 +101,7 @@ def test_projection_keeps_violation_at_tolerance_where_plain_integration_drifts(
 def test_baumgarte_option_bounds_the_drift_at_a_cost_in_steps():
     """Measured (docs/multibody.md): at rtol 1e-5 over 1 s the plain run drifts to
     4.5e-5; Baumgarte (100, 100) 1/s keeps 3e-8 but needs ~5x the steps (the
-    stabilisation terms add fast eigenvalues); projection gives 0 at the same steps."""
+    stabilization terms add fast eigenvalues); projection gives 0 at the same steps."""
     system, y0 = spinning_axle()
     plain = simulate(system, y0, 1.0, rtol=1e-5, atol=1e-7, stabilization="none",
                      store_multipliers=False)  # fmt: skip

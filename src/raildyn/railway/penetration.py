@@ -203,8 +203,9 @@ class PenetrationCheck:
         return (
             f"the {o.side} wheel's {part} passes through the rail at t = {t:.4g} s: it "
             f"{depth} at wheel profile u = {o.wheel_lateral * 1e3:.4g} mm (rail u = "
-            f"{o.rail_lateral * 1e3:.4g} mm), with the wheelset centre {lateral * 1e3:.3g} mm "
-            f"from the track centre line under it, while the contact constraint holds the "
+            f"{o.rail_lateral * 1e3:.4g} mm), with the wheelset centre {abs(lateral) * 1e3:.3g} mm "
+            f"{'left' if lateral > 0 else 'right'} of the track centre line under it, while the "
+            "contact constraint holds the "
             f"wheel at u = {o.constrained_lateral * 1e3:.4g} mm. The model has one contact "
             "point per wheel and no flange contact: results after this time would be wrong"
         )

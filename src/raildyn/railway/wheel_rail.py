@@ -1,7 +1,7 @@
 """The wheel/rail contact constraint of the inertial-frame model, and its forces.
 
 Formulation: the constraint contact formulation with surface parameters as
-extra (non-generalised) coordinates (Shabana & Sany 2001; Shabana, Zaazaa &
+extra (non-generalized) coordinates (Shabana & Sany 2001; Shabana, Zaazaa &
 Sugiyama, *Railroad Vehicle Dynamics: A Computational Approach*, 2008, ch. 4;
 the program RBD of the reference thesis, ch. 3-4). Each contact has four surface
 parameters ``s = [phi, u_w, x, u_r]`` (wheel angle and lateral profile
@@ -679,16 +679,16 @@ class WheelRailContact:
 
     # -- forces ------------------------------------------------------------------------
 
-    def generalised_forces(
+    def generalized_forces(
         self, wheelset_q, rail_q, surface, force, moment=None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Generalised forces (7,), (7,) on wheelset and rail of a contact force.
+        """Generalized forces (7,), (7,) on wheelset and rail of a contact force.
 
         ``force`` (N) and ``moment`` (N m), inertial, act on the wheel at its material
         point at the contact; ``-force`` and ``-moment`` act on the rail at its
         material point. ``Q_R = F``, ``Q_theta = 2 G_bar^T (u_bar x A^T F) + 2 G^T M``
         (Shabana, *Computational Dynamics*, eqs. 7.144 and 7.97). The surface
-        parameters get no generalised force: the force acts at material points of
+        parameters get no generalized force: the force acts at material points of
         the bodies, and a virtual change of ``s`` moves the contact point over the
         surfaces, not any material point (Shabana, Zaazaa & Sugiyama 2008, ch. 5).
         """
@@ -759,79 +759,6 @@ def wheelset_contacts(
         )
         for side in (Side.RIGHT, Side.LEFT)
     )
-
-
-class WheelsetContactPair:
-    """Both contacts of a wheelset evaluated in one compiled call, into preallocated arrays.
-
-    The hot path of the dynamics: :meth:`evaluate` fills and returns the same arrays
-    each call (copy them to keep them). Layout as :func:`contact_pair_kernel`.
-    """
-
-    def __init__(self, contacts: tuple[WheelRailContact, WheelRailContact]):
-        right, left = contacts
-        if right.side != Side.RIGHT or left.side != Side.LEFT:
-            raise ParameterError(
-                "contacts", (right.side.label, left.side.label), "must be (right, left)"
-            )
-        self.contacts = (right, left)
-        self._wheel_numbers = np.array(
-            [
-                right.wheel.nominal_radius,
-                left.wheel.nominal_radius,
-                right.wheel.tape_circle_offset,
-                left.wheel.tape_circle_offset,
-            ]
-        )
-        self.residual = np.empty(10)
-        self.jacobian_wheelset = np.empty((10, 7))
-        self.jacobian_rails = np.empty((10, 7))
-        self.jacobian_surface = np.empty((10, 4))
-        self.quadratic_velocity_term = np.empty(10)
-
-    def evaluate(self, wheelset_q, rail_q, surface, wheelset_qdot, rail_qdot, surface_dot):
-        """Fill the blocks of both contacts; ``rail_q``, ``rail_qdot``: (2, 7) right, left.
-
-        Returns ``(C, C_q wheelset, C_q rails, C_s, Q_d)`` (the preallocated arrays).
-        """
-        right, left = self.contacts
-        status = contact_pair_kernel(
-            wheelset_q,
-            rail_q[0],
-            rail_q[1],
-            surface,
-            wheelset_qdot,
-            rail_qdot[0],
-            rail_qdot[1],
-            surface_dot,
-            right._wheel_breaks,
-            right._wheel_coefficients,
-            left._wheel_breaks,
-            left._wheel_coefficients,
-            self._wheel_numbers,
-            right._rail_breaks,
-            right._rail_coefficients,
-            left._rail_breaks,
-            left._rail_coefficients,
-            right._irregularity,
-            left._irregularity,
-            self.residual,
-            self.jacobian_wheelset,
-            self.jacobian_rails,
-            self.jacobian_surface,
-            self.quadratic_velocity_term,
-        )
-        if status != OK:
-            for k, code in enumerate((status % 10, status // 10)):
-                if code != OK:
-                    self.contacts[k]._raise_outside(code, surface[4 * k : 4 * k + 4])
-        return (
-            self.residual,
-            self.jacobian_wheelset,
-            self.jacobian_rails,
-            self.jacobian_surface,
-            self.quadratic_velocity_term,
-        )
 
 
 def _roll_derivative(yaw: float, pitch: float, roll: float) -> np.ndarray:
@@ -1025,14 +952,14 @@ class WheelRailConstraint(Constraint):
         qw, qr, qwd, qrd = self._split(q, qd)
         return self.contact.kinematics(qw, qr, s, qwd, qrd)
 
-    def generalised_forces(self, q, s, force, moment=None) -> np.ndarray:
-        """Local generalised force (7 n_bodies,) of a contact force on the wheel.
+    def generalized_forces(self, q, s, force, moment=None) -> np.ndarray:
+        """Local generalized force (7 n_bodies,) of a contact force on the wheel.
 
-        See :meth:`WheelRailContact.generalised_forces`; the rail's part is dropped
+        See :meth:`WheelRailContact.generalized_forces`; the rail's part is dropped
         when the rail is ground. Zero on the surface parameters.
         """
         qw, qr, _, _ = self._split(q, np.zeros(np.size(q)))
-        q_wheelset, q_rail = self.contact.generalised_forces(qw, qr, s, force, moment)
+        q_wheelset, q_rail = self.contact.generalized_forces(qw, qr, s, force, moment)
         if len(self.bodies) == 1:
             return q_wheelset
         return np.concatenate((q_wheelset, q_rail))

@@ -93,7 +93,8 @@ N_R0, N_OFFSET, N_SIGMA, N_GROUND = 0, 1, 2, 3
 AXIS_TORQUE, BRAKE, POINT_FORCE = 0, 1, 2
 L_KIND, L_BODY, L_REACTION = 0, 1, 2
 N_KINEMATICS = 29
-"""Length of a contact's kinematics row (see :func:`contact_kinematics`)."""
+"""Length of a contact's kinematics row (see
+:func:`raildyn.railway.wheel_rail.contact_kinematics_kernel`)."""
 
 
 class SlowPathWarning(UserWarning):
@@ -117,8 +118,9 @@ def loads_into(q, qd, index, parameters, values, rhs):
     ``parameters[k]`` the body-fixed axis (3) and ``omega_0`` (rad/s) of a brake or the
     body point (3) of a point force, ``values[k]`` the values at ``t``: the torque
     ``T`` (N m) of an axle torque, the limit ``T_max`` (N m) of a friction brake
-    (torque ``-T_max tanh(omega_rel / omega_0)``, :class:`raildyn.multibody.forces.
-    FrictionBrake`), or the force (3, N) and moment (3, N m) of a point force.
+    (torque ``-T_max tanh(omega_rel / omega_0)``,
+    :class:`raildyn.multibody.forces.FrictionBrake`), or the force (3, N) and moment
+    (3, N m) of a point force.
     """
     for k in range(index.shape[0]):
         kind, i, j = index[k, L_KIND], index[k, L_BODY], index[k, L_REACTION]
@@ -150,8 +152,10 @@ def loads_into(q, qd, index, parameters, values, rhs):
 @numba.njit(cache=True)
 def points_on_surfaces_into(t, q, s, qd, sd, index, parameters, n_qs, aug, rhs, residual,
                             time_derivative):  # fmt: skip
-    """Rows of the points on analytic surfaces (:class:`raildyn.multibody.constraints.
-    PointOnSurface` with a surface of :mod:`raildyn.multibody.surfaces`).
+    """Rows of the points on analytic surfaces.
+
+    :class:`raildyn.multibody.constraints.PointOnSurface` with a surface of
+    :mod:`raildyn.multibody.surfaces`.
 
     ``index[k] = [body i, body j (< 0: ground), first surface parameter, first row,
     n_s, surface code]``, ``parameters[k] = [surface parameters (12), point u_i (3)]``.

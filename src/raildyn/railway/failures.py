@@ -29,7 +29,7 @@ def explain_failure(cause: str, check=None, state=None) -> str:
     Parameters
     ----------
     cause
-        The integrator's message (:attr:`raildyn.errors.IntegrationError.cause`).
+        The integrator's message (``IntegrationError.cause``).
     check
         The run's :class:`~raildyn.railway.penetration.PenetrationCheck`, or ``None``.
     state

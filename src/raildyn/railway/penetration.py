@@ -12,7 +12,7 @@ the honest end is to stop it there.
 of a system (any number of wheelsets), the gaps between every sample of the wheel
 profile and the rail at the bodies' current poses, with the rigid-geometry kernels
 of :mod:`raildyn.contact.geometry` (:func:`~raildyn.contact.geometry.deepest_overlap`,
-one compiled call per wheel). Its :attr:`~PenetrationCheck.event` is a terminal
+one compiled call per wheel). Its ``event`` is a terminal
 event ``g = depth - tolerance`` that :func:`raildyn.simulation.simulate` adds to
 every run, so the time of first penetration is located on the dense output like
 any other event; :meth:`~PenetrationCheck.describe` names the wheel, the time,
@@ -110,7 +110,7 @@ class PenetrationCheck:
         A :class:`~raildyn.multibody.system.MultibodySystem`; every
         :class:`~raildyn.railway.wheel_rail.WheelRailConstraint` in it is checked.
     tolerance
-        Depth (m) beyond which :attr:`event` fires (:data:`PENETRATION_TOLERANCE`).
+        Depth (m) beyond which ``event`` fires (:data:`PENETRATION_TOLERANCE`).
     sample_step
         Spacing (m) of the wheel samples.
     """

@@ -152,3 +152,17 @@ def test_forces_are_odd(xi, eta, phi):
     assert no_spin_minus.lateral == pytest.approx(-no_spin.lateral, abs=1e-9)
     reversed_all = CONSTANT.forces(Creepage(-xi, -eta, -phi), LOAD, ELLIPSE, STEEL)
     assert reversed_all.lateral == pytest.approx(-plus.lateral, abs=1e-9)
+
+
+def test_spin_force_keeps_the_coulomb_bound():
+    """Large spin on a long ellipse: the spin force added to the creepage force must not
+    take |F| above mu(w) N (before the bound it reached 1.019 mu(w) N here, wet rail)."""
+    model = creep_model("polach", condition="wet")
+    load, speed = 42418.0, 20.0
+    creepage = Creepage(0.0, 0.0078125, -2.0)
+    forces = model.forces(creepage, load, ContactEllipse(0.0078125, 0.001953125), STEEL,
+                          speed=speed)  # fmt: skip
+    slip = speed * math.hypot(creepage.longitudinal, creepage.lateral)
+    bound = model.friction.coefficient(slip) * load
+    assert forces.tangential <= bound * (1 + 1e-12)
+    assert forces.tangential > 0.98 * bound  # saturated: the bound is what is tested

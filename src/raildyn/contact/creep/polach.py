@@ -143,6 +143,13 @@ def polach_kernel(
             - math.sqrt(one_minus * one_minus * one_minus) / 3.0
         )
         fy += -9.0 / 16.0 * a * q_mu * k_moment * k_spin * spin / s_corrected
+    # Coulomb's bound |F| <= mu Q: adding the spin force to the creepage force (Polach
+    # 1999, step 6) can overshoot it at large spin and a/b (seen: 1.9 % of mu(w) Q
+    # at phi = -2 1/m, a/b = 4, wet); the overshoot is removed, the direction kept.
+    total = math.hypot(fx, fy)
+    if total > q_mu:
+        fx *= q_mu / total
+        fy *= q_mu / total
     return fx, fy, 0.0
 
 

@@ -47,6 +47,7 @@ from raildyn.conventions import Side
 from raildyn.integrate.projection import constraint_violation
 from raildyn.integrate.solver import simulate
 from raildyn.railway.irregularities import LateralBump
+from raildyn.railway.penetration import penetration_check
 from raildyn.railway.vehicles import wheelset_in_bogie
 
 BUMP = LateralBump(0.005, start=5.0, length=5.0)
@@ -70,11 +71,13 @@ def run(
 ):
     """One simulation; returns the figures and the lateral displacement history."""
     y0 = model.initial_state(speed)
+    # the check every raildyn run has: a flange passing through the rail ends the run
+    check = penetration_check(model.system)
     start = time.perf_counter()
     cpu_start = time.process_time()
     result = simulate(
         model.system, y0, duration, method=method, rtol=rtol, atol=atol,
-        output_interval=output_interval,
+        output_interval=output_interval, events=[check.event],
     )  # fmt: skip
     wall = time.perf_counter() - start
     cpu = time.process_time() - cpu_start
@@ -89,6 +92,7 @@ def run(
         "rtol": rtol,
         "atol": atol,
         "status": result.status,
+        "events": [[name, float(t)] for name, t in result.events],
         "wall_s": wall,
         "real_time_factor": float(result.t[-1]) / wall,
         "cpu_s": cpu,
@@ -247,8 +251,10 @@ def target_run(model, speed, duration, method, wheelset="wheelset"):
     """A target run and its ``error_of_peak`` against DOP853 at rtol 1e-10, atol 1e-12."""
     figures, t, lateral = run(model, speed, duration, method=method, wheelset=wheelset)
     _, t_ref, lat_ref = run(model, speed, duration, rtol=1e-10, atol=1e-12, wheelset=wheelset)
+    common = t <= t_ref[-1]  # both runs end at the flange event if it comes
     peak = float(np.max(np.abs(lat_ref)))
-    figures["error_of_peak"] = float(np.max(np.abs(lateral - np.interp(t, t_ref, lat_ref)))) / peak
+    error = np.abs(lateral[common] - np.interp(t[common], t_ref, lat_ref))
+    figures["error_of_peak"] = float(np.max(error)) / peak
     figures["reference_peak_m"] = peak
     return figures
 

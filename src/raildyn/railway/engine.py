@@ -979,10 +979,11 @@ class CompiledSystem:
             "coordinate unconstrained and massless)"
         )
 
-    def _solve_state(self, t, y):
+    def _run(self, kernel, t, y, *outputs):
+        """Call ``solve_system`` or ``rhs_system`` at ``(t, y)``; raise on a failed status."""
         try:
-            status, iterations = solve_system(
-                float(t), y, *self._arguments(t), self.x, self.contact_values
+            status, iterations = kernel(
+                float(t), y, *self._arguments(t), self.x, self.contact_values, *outputs
             )
         except np.linalg.LinAlgError:
             raise self._singular(t) from None
@@ -990,6 +991,9 @@ class CompiledSystem:
             self._raise(status, t, y[self.system.n_q : self.system.n_qs])
         self.iterations[0] += 1
         self.iterations[1] += iterations
+
+    def _solve_state(self, t, y):
+        self._run(solve_system, t, y)
 
     def solve(self, t, q, s, qd, sd):
         """``(q_dd, s_dd, lambda)`` (copies), as :meth:`MultibodySystem.solve`."""
@@ -1001,17 +1005,7 @@ class CompiledSystem:
 
     def rhs(self, t, y) -> np.ndarray:
         """``dy/dt`` (a new array), as :meth:`MultibodySystem.rhs`."""
-        y = np.ascontiguousarray(y, dtype=float)
-        try:
-            status, iterations = rhs_system(
-                float(t), y, *self._arguments(t), self.x, self.contact_values, self._dydt
-            )
-        except np.linalg.LinAlgError:
-            raise self._singular(t) from None
-        if status != OK:
-            self._raise(status, t, y[self.system.n_q : self.system.n_qs])
-        self.iterations[0] += 1
-        self.iterations[1] += iterations
+        self._run(rhs_system, t, np.ascontiguousarray(y, dtype=float), self._dydt)
         return self._dydt.copy()
 
     def stiff_jacobian(self, t, y) -> np.ndarray:

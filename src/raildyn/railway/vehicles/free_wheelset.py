@@ -31,12 +31,12 @@ from raildyn.errors import ParameterError
 from raildyn.integrate.initial import consistent_velocities, static_equilibrium
 from raildyn.multibody.bodies import RigidBody
 from raildyn.multibody.forces import Gravity
-from raildyn.multibody.rotations import g_bar_matrix
 from raildyn.multibody.system import MultibodySystem
 from raildyn.profiles.fitting import fit_profile
 from raildyn.profiles.library.generators import conical_wheel
 from raildyn.railway.contact_forces import WheelRailCreepForces
 from raildyn.railway.engine import compile_system
+from raildyn.railway.vehicles.wheelset_in_bogie import roll_wheelset
 from raildyn.railway.wheel_rail import WheelRailConstraint, static_contact, wheelset_contacts
 
 CONICITY = 0.1
@@ -124,21 +124,7 @@ class FreeWheelset:
         q, s = result["q"], result["s"]
         qd = np.zeros(system.n_q)
         sd = np.zeros(system.n_s)
-        spin = speed / NOMINAL_RADIUS
-        qd[ws.start] = speed
-        qd[ws.start + 3 : ws.stop] = (
-            0.5
-            * g_bar_matrix(q[ws.start + 3 : ws.stop]).T
-            @ [
-                0.0,
-                spin,
-                0.0,
-            ]
-        )
-        for contact in self.contacts:
-            ss = system.surface_slice(contact)
-            sd[ss.start] = spin
-            sd[ss.start + 2] = speed
+        roll_wheelset(system, q, qd, sd, ws, self.contacts, speed, NOMINAL_RADIUS)
         qd, sd = consistent_velocities(system, q, s, qd, sd, fixed=[ws.start, ws.start + 1])
         return system.pack(q, s, qd, sd)
 

@@ -26,13 +26,12 @@ from raildyn.integrate.initial import consistent_velocities, static_equilibrium
 from raildyn.multibody.bodies import RigidBody
 from raildyn.multibody.constraints import FixedToGround, PrescribedVelocity
 from raildyn.multibody.forces import Gravity
-from raildyn.multibody.rotations import g_bar_matrix
 from raildyn.multibody.system import MultibodySystem
 from raildyn.railway.contact_forces import WheelRailCreepForces
 from raildyn.railway.engine import compile_system
 from raildyn.railway.irregularities import Irregularity
 from raildyn.railway.vehicles.parameters import WheelsetInBogieParameters
-from raildyn.railway.vehicles.wheelset_in_bogie import RAIL_MASS, _suspension
+from raildyn.railway.vehicles.wheelset_in_bogie import RAIL_MASS, _suspension, roll_wheelset
 from raildyn.railway.wheel_rail import WheelRailConstraint, static_contact, wheelset_contacts
 
 WHEELBASE = 2.5
@@ -80,21 +79,7 @@ class TwoWheelsetBogie:
             ws = self.coordinates(name)
             own = [c for c in self.contacts if c.bodies[0] is self.bodies[name]]
             radius = np.mean([c.contact.wheel.nominal_radius for c in own])
-            spin = speed / radius
-            qd[ws.start] = speed
-            qd[ws.start + 3 : ws.stop] = (
-                0.5
-                * g_bar_matrix(q[ws.start + 3 : ws.stop]).T
-                @ [
-                    0.0,
-                    spin,
-                    0.0,
-                ]
-            )
-            for contact in own:
-                ss = system.surface_slice(contact)
-                sd[ss.start] = spin
-                sd[ss.start + 2] = speed
+            roll_wheelset(system, q, qd, sd, ws, own, speed, radius)
             fixed += list(range(ws.start, ws.stop))
         frame = self.coordinates("bogie_frame")
         qd[frame.start] = speed

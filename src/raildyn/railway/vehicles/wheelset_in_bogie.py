@@ -142,16 +142,8 @@ class WheelsetInBogie:
         radius = np.mean(
             [c.kinematics(*self._local(c, q, s, qd)).rolling_radius for c in self.contacts]
         )
-        spin = speed / radius
-        qd[ws.start] = speed
+        roll_wheelset(system, q, qd, sd, ws, self.contacts, speed, radius)
         qd[fr.start] = speed
-        qd[ws.start + 3 : ws.stop] = (
-            0.5 * g_bar_matrix(q[ws.start + 3 : ws.stop]).T @ np.array([0.0, spin, 0.0])
-        )
-        for contact in self.contacts:
-            ss = system.surface_slice(contact)
-            sd[ss.start] = spin  # wheel angle phi follows the rotation
-            sd[ss.start + 2] = speed  # the contact moves along the rail
         fixed = [*range(ws.start, ws.stop), fr.start]
         qd, sd = consistent_velocities(system, q, s, qd, sd, fixed=fixed)
         return system.pack(q, s, qd, sd)
@@ -198,6 +190,24 @@ class WheelsetInBogie:
         sl = self.coordinates("wheelset")
         theta, theta_dot = q[sl.start + 3 : sl.stop], qd[sl.start + 3 : sl.stop]
         return float(2.0 * (g_bar_matrix(theta) @ theta_dot)[1])
+
+
+def roll_wheelset(system, q, qd, sd, wheelset: slice, contacts, speed: float, radius: float):
+    """Set a wheelset rolling at ``speed`` (m/s) on wheels of rolling radius ``radius`` (m).
+
+    Writes into ``qd`` and ``sd``: the forward speed, the spin ``speed / radius`` about
+    the axle (``theta_dot = G_bar^T omega_bar / 2``, Shabana eq. 2.140), the wheel angles
+    ``phi`` turning with it and the contact points moving along the rails at ``speed``.
+    The other velocities are left for :func:`consistent_velocities`.
+    """
+    spin = speed / radius
+    theta = q[wheelset.start + 3 : wheelset.stop]
+    qd[wheelset.start] = speed
+    qd[wheelset.start + 3 : wheelset.stop] = 0.5 * g_bar_matrix(theta).T @ [0.0, spin, 0.0]
+    for contact in contacts:
+        ss = system.surface_slice(contact)
+        sd[ss.start] = spin  # wheel angle phi follows the rotation
+        sd[ss.start + 2] = speed  # the contact moves along the rail
 
 
 def _suspension(parameters, wheelset, frame, frame_offset=0.0) -> list[LinearSpringDamper]:

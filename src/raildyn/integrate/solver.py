@@ -65,10 +65,22 @@ from raildyn.errors import (
     ParameterError,
     RaildynError,
 )
+from raildyn.integrate.contract import OneStepMethod
+from raildyn.integrate.extrapolation import EXTRAPOLATION_ORDERS, ExtrapolatedEuler
+from raildyn.integrate.jacobian import SecondOrderJacobian
 from raildyn.integrate.projection import constraint_violation, project_positions
+from raildyn.integrate.rosenbrock import TABLEAUX, RosenbrockW
+from raildyn.integrate.spin_frame import SpinFrame
 from raildyn.integrate.switching import StiffnessSwitch
 
+#: scipy's solvers, stepped one step at a time.
 METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF}
+#: raildyn's own linearly implicit methods: Rosenbrock-W (:mod:`raildyn.integrate.rosenbrock`)
+#: by tableau name and extrapolated linearly implicit Euler
+#: (:mod:`raildyn.integrate.extrapolation`).
+OWN_METHODS = tuple(TABLEAUX) + tuple(EXTRAPOLATION_ORDERS)
+#: Options of the linearly implicit methods that ``simulate(solver_options=...)`` takes.
+SOLVER_OPTIONS = ("jacobian_max_age", "transport", "spin_frame")
 #: DOP853 while not stiff, BDF while stiff (:mod:`raildyn.integrate.switching`).
 AUTO = "auto"
 STABILIZATIONS = ("projection", "baumgarte", "none")
@@ -172,18 +184,20 @@ class _Recorder:
 
 
 def _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step):
-    if method not in METHODS and method != AUTO:
-        raise ParameterError("method", method, f"must be {AUTO!r} or one of {sorted(METHODS)}")
+    known = sorted(METHODS) + list(OWN_METHODS)
+    if method not in known and method != AUTO:
+        raise ParameterError("method", method, f"must be {AUTO!r} or one of {known}")
     if stabilization not in STABILIZATIONS:
         raise ParameterError("stabilization", stabilization, f"must be one of {STABILIZATIONS}")
     if not np.isfinite(t_end) or t_end <= t0:
         raise ParameterError("t_end", t_end, f"must be finite and > t0 = {t0}")
     if output_interval is not None and not output_interval > 0:
         raise ParameterError("output_interval", output_interval, "must be > 0 (s)")
-    if not rtol > 0:
-        raise ParameterError("rtol", rtol, "must be > 0")
-    if np.any(np.asarray(atol) <= 0):
-        raise ParameterError("atol", atol, "must be > 0")
+    if not (np.isfinite(rtol) and 0 < rtol < 1):
+        raise ParameterError("rtol", rtol, "must be > 0 and < 1")
+    atol_array = np.asarray(atol, dtype=float)
+    if np.any(~np.isfinite(atol_array)) or np.any(atol_array <= 0):
+        raise ParameterError("atol", atol, "must be finite and > 0")
     if not (np.isfinite(min_step) and min_step > 0):
         raise ParameterError("min_step", min_step, "must be a finite step > 0 (s)")
 
@@ -206,6 +220,7 @@ def simulate(
     max_steps: int = 10_000_000,
     min_step: float = 1e-9,
     auto_start: str = "DOP853",
+    solver_options: dict | None = None,
 ) -> SimulationResult:
     """Integrate the equations of motion from ``t0`` to ``t_end``.
 
@@ -219,9 +234,11 @@ def simulate(
     t_end, t0
         End and start times (s).
     method
-        ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``, ``"Radau"``, ``"BDF"``, or
-        ``"auto"``: DOP853 while its step is not limited by stability, BDF while it
-        is (braking to rest), see :mod:`raildyn.integrate.switching`.
+        ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``, ``"Radau"``, ``"BDF"``
+        (scipy's), ``"ROS34PW2"``, ``"ROS3PW"`` (Rosenbrock-W,
+        :mod:`raildyn.integrate.rosenbrock`), or ``"auto"``: DOP853 while its step
+        is not limited by stability, Radau while it is (braking to rest), see
+        :mod:`raildyn.integrate.switching`.
     rtol, atol
         Local error tolerances of the step-size control.
     max_step, first_step
@@ -247,6 +264,11 @@ def simulate(
         or ``"BDF"``
         (a run in pieces continues with the method the previous piece ended with,
         ``SimulationResult.final_method``).
+    solver_options
+        Options of the Rosenbrock-W methods: ``jacobian_max_age`` (accepted steps a
+        Jacobian is reused, default 25) and ``transport`` (turn the Jacobian with the
+        bodies' Euler parameters, default ``True``) and ``spin_frame`` (step the Euler
+        parameters of spinning bodies in a frame turning with them, default ``True``).
 
     Raises
     ------
@@ -254,8 +276,13 @@ def simulate(
         With ``time``, ``cause`` and the partial ``results``.
     """
     _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step)
-    if auto_start not in ("DOP853", "Radau", "BDF"):
-        raise ParameterError("auto_start", auto_start, "must be 'DOP853', 'Radau' or 'BDF'")
+    solver_options = dict(solver_options or {})
+    for key in solver_options:
+        if key not in SOLVER_OPTIONS:
+            raise ParameterError("solver_options", key, f"must be one of {SOLVER_OPTIONS}")
+    starts = ("DOP853", "Radau", "BDF", *OWN_METHODS)
+    if auto_start not in starts:
+        raise ParameterError("auto_start", auto_start, f"must be one of {starts}")
     system._ready()
     if stabilization == "baumgarte" and system.baumgarte is None:
         raise ParameterError(
@@ -304,7 +331,7 @@ def simulate(
             projections=stats["projections"],
             max_position_violation=stats["max_pos"], max_velocity_violation=stats["max_vel"],
             wall_time=_time.perf_counter() - wall_start, method_switches=switches,
-            final_method=type(solver).__name__ if solver is not None else "",
+            final_method=_method_name(solver) if solver is not None else "",
         )  # fmt: skip
 
     t_now = t0
@@ -318,7 +345,8 @@ def simulate(
         recorder.add(t0, y0)
         next_out = 1 if out_times is not None else 0
         system.accept(t0, y0)
-        first_class = METHODS[auto_start] if method == AUTO else METHODS[method]
+        first_class = _solver_class(auto_start if method == AUTO else method, system,
+                                    solver_options)  # fmt: skip
         solver = _start_solver(first_class, fun, counter, t0, y0, t_end, first_step=first_step,
                                **options)  # fmt: skip
         g_old = [ev(t0, y0) for ev in events]
@@ -415,9 +443,10 @@ def simulate(
             if out_times is None:
                 recorder.add(t_new, y_new)
             if switch_to is not None and solver.status == "running":
-                solver = _start_solver(switch_to, fun, counter, t_new, y_new, t_end,
+                solver = _start_solver(_solver_class(switch_to, system, solver_options), fun,
+                                       counter, t_new, y_new, t_end,
                                        first_step=t_new - t_old, **options)  # fmt: skip
-                switches.append((t_new, switch_to.__name__))
+                switches.append((t_new, _method_name(solver)))
         system.baumgarte = saved_baumgarte
         return finish("completed", "reached t_end")
     except IntegrationError as err:
@@ -455,8 +484,42 @@ def _compiled_stabiliser(system, stabilization):
     return getattr(getattr(system, "evaluator", None), "stabilise", None)
 
 
+def _method_name(solver) -> str:
+    return solver.name if isinstance(solver, OneStepMethod) else type(solver).__name__
+
+
+def _solver_class(method, system, solver_options):
+    """The scipy solver class, or a factory of a Rosenbrock-W method on ``system``.
+
+    The Rosenbrock-W methods use the second-order structure of the state
+    (:class:`~raildyn.integrate.rosenbrock.SecondOrderJacobian`), the system's
+    ``stiff_jacobian(t, y) -> (A_z, A_v)`` if it has one, and the Euler
+    parameters of every body for the transport of the Jacobian.
+    """
+    if method in METHODS:
+        return METHODS[method]
+    options = dict(solver_options)
+    transport = options.pop("transport", True)
+    spin_frame = options.pop("spin_frame", True)
+    blocks = [system.coordinate_slice(b).start + 3 for b in system.bodies]
+    frame = SpinFrame(system.n_qs, blocks) if spin_frame else None
+
+    def factory(fun, t0, y0, t_bound, **kwargs):
+        jacobian = SecondOrderJacobian(fun, system.n_qs, getattr(system, "stiff_jacobian", None),
+                                       blocks if transport else ())  # fmt: skip
+        cls = RosenbrockW if method in TABLEAUX else ExtrapolatedEuler
+        return cls(fun, t0, y0, t_bound, method, jacobian=jacobian, frame=frame, **options,
+                   **kwargs)  # fmt: skip
+
+    factory.__name__ = method
+    return factory
+
+
 def _reset_solver_state(solver, fun, t, y):
-    """Put the projected state into a scipy OdeSolver without restarting it."""
+    """Put the projected state into the solver without restarting it."""
+    if isinstance(solver, OneStepMethod):
+        solver.reset_state(t, y)
+        return
     solver.y = y
     if hasattr(solver, "f"):
         solver.f = fun(t, y)
@@ -511,6 +574,9 @@ def _retry_from(solver, fun, t, y, h):
     difference table to a shorter step before the exception, without storing
     that step, so the table is rebuilt at order 1 as at a start (its Jacobian kept).
     """
+    if isinstance(solver, OneStepMethod):
+        solver.retry_from(t, y, h)
+        return
     solver.t = t
     solver.y = y
     solver.h_abs = h
@@ -535,5 +601,7 @@ def _no_growth(solver):
     Applied to the explicit Runge-Kutta solvers, whose step size is a free
     attribute; BDF's is tied to its difference table and Radau's to its LU factors.
     """
-    if isinstance(solver, RK23 | RK45 | DOP853):
+    if isinstance(solver, OneStepMethod):
+        solver.limit_growth()
+    elif isinstance(solver, RK23 | RK45 | DOP853):
         solver.h_abs = min(solver.h_abs, abs(solver.t - solver.t_old))

@@ -15,7 +15,7 @@ Explicit to stiff
     ``Y_12`` the state of the 12th stage (``c = 1``). Above 6.1, about the real
     stability boundary of DOP853, the step is limited by stability; after
     :data:`STIFF_STEPS` such steps (reset by :data:`NONSTIFF_RESET` steps below in a
-    row) the integration goes on with :data:`STIFF_METHOD` (Radau IIA).
+    row) the integration goes on with :data:`STIFF_METHOD` (ROS34PW2).
 
 Stiff to explicit
     With the stiff method the spectral radius ``rho`` of its Jacobian (power
@@ -28,12 +28,16 @@ Stiff to explicit
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import DOP853, Radau
+from scipy.integrate import DOP853
 
-#: The stiff method ``"auto"`` switches to: Radau IIA (order 5). On the braking run it
-#: is as accurate as DOP853 at the same tolerances (BDF, mostly at low order, has a
-#: 60 times larger speed error at rtol 1e-6 and needs rtol 1e-8 to match).
-STIFF_METHOD = Radau
+#: The stiff method ``"auto"`` switches to, by name (``simulate``'s ``method``): the
+#: Rosenbrock-W method ROS34PW2 (:mod:`raildyn.integrate.rosenbrock`), which on the
+#: braking run is as accurate as Radau IIA at the same tolerances and several times
+#: faster (``benchmarks/bench_stiff_integrator.py``). Radau replaced BDF before (BDF,
+#: mostly at low order, has a 60 times larger speed error at rtol 1e-6).
+STIFF_METHOD = "ROS34PW2"
+#: The explicit method, by name.
+EXPLICIT_METHOD = "DOP853"
 
 #: Real stability boundary of DOP853 used by Hairer's test (dop853.f).
 DOP853_BOUNDARY = 6.1
@@ -101,8 +105,12 @@ class StiffnessSwitch:
         self._radius = np.inf
         self.last_estimate = 0.0  # h |lambda| (DOP853) or h rho (stiff) of the last step
 
-    def after_step(self, solver) -> type | None:
-        """The solver class to continue with, or ``None`` to keep the current one."""
+    def after_step(self, solver) -> str | None:
+        """The method name to continue with, or ``None`` to keep the current one.
+
+        The stiff solver must have its Jacobian (or ``W``) as ``solver.J``; a new
+        object there means a new matrix.
+        """
         if isinstance(solver, DOP853):
             self.last_estimate = dop853_stiffness(solver)
             if self.last_estimate > DOP853_BOUNDARY:
@@ -125,7 +133,7 @@ class StiffnessSwitch:
             self.explicit_count += 1
             if self.explicit_count >= EXPLICIT_STEPS:
                 self._reset()
-                return DOP853
+                return EXPLICIT_METHOD
         else:
             self.explicit_count = 0
         return None

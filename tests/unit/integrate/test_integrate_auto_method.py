@@ -73,7 +73,7 @@ def _mass_on_dampers(stiffness, damping):
 def test_auto_switches_to_the_stiff_method_on_an_overdamped_mass_and_keeps_the_exact_solution():
     """m z'' + c z' + k z = 0, z(0) = 0, z'(0) = v0: roots r = (-c +- sqrt(c^2 - 4 m k)) / 2m,
     here -1.0001 and -9999 1/s. DOP853 is held at h ~ 6.1 / 9999; auto goes over to the
-    stiff method (Radau)."""
+    stiff method (ROS34PW2)."""
     stiffness, damping = 1.2e7, 1.2e7
     system, y0, z_static = _mass_on_dampers(stiffness, damping)
     discriminant = np.sqrt(damping**2 - 4 * MASS * stiffness)
@@ -82,7 +82,7 @@ def test_auto_switches_to_the_stiff_method_on_an_overdamped_mass_and_keeps_the_e
     tolerances = {"rtol": 1e-8, "atol": 1e-13, "output_interval": 0.05}
     explicit = simulate(system, y0, 1.0, method="DOP853", **tolerances)
     auto = simulate(system, y0, 1.0, method="auto", **tolerances)
-    stiff = STIFF_METHOD.__name__
+    stiff = STIFF_METHOD
     assert auto.method_switches and auto.method_switches[0][1] == stiff
     assert auto.final_method == stiff
     assert auto.method_switches[0][0] < (STIFF_STEPS + 10) * 6.1 / abs(fast)

@@ -1,0 +1,68 @@
+"""Linearly implicit Euler with extrapolation (raildyn's own solver contract).
+
+Method (Deuflhard 1985; Hairer & Wanner, *Solving ODEs II*, sec. IV.9, the basis of
+SEULEX and LIMEX)
+    For ``j = 1 .. K`` the step ``H`` is divided into ``n_j = j`` substeps
+    ``h = H / n_j`` of the linearly implicit Euler method::
+
+        (I / h - W) (y_{m+1} - y_m) = f(t_m, y_m) + h f_t,
+
+    giving ``T_j1 = y_{n_j}``; the Aitken-Neville scheme
+    ``T_{j,k+1} = T_jk + (T_jk - T_{j-1,k}) / (n_j / n_{j-k} - 1)`` eliminates the
+    powers of ``h`` of the error expansion, and ``T_KK`` is of order ``K``. The
+    linearly implicit Euler method has that expansion for any fixed ``W`` (it is a
+    W-method), so ``W`` is kept over steps as for the Rosenbrock-W methods. The error
+    estimate is ``T_KK - T_{K,K-1}`` (order ``K - 1``). The order is fixed (``K`` =
+    3 or 4: ``LIEX3``, ``LIEX4``); the first substep of every sequence starts from the
+    same slope, so a step costs ``1 + K (K - 1) / 2`` right-hand sides (with the one at
+    its end) and ``K`` LU factors of the reduced matrix.
+
+Frame, Jacobian rule, dense output: as :class:`~raildyn.integrate.rosenbrock.RosenbrockW`
+(:class:`~raildyn.integrate.rosenbrock.LinearlyImplicitMethod`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from raildyn.integrate.contract import StepAttempt, error_norm
+from raildyn.integrate.rosenbrock import LinearlyImplicitMethod
+
+#: The extrapolated methods by name: the number of columns ``K`` (= the order).
+EXTRAPOLATION_ORDERS = {"LIEX3": 3, "LIEX4": 4}
+
+
+class ExtrapolatedEuler(LinearlyImplicitMethod):
+    """Linearly implicit Euler extrapolated to order ``K`` (``"LIEX3"`` or ``"LIEX4"``).
+
+    Other parameters as :class:`~raildyn.integrate.rosenbrock.LinearlyImplicitMethod`.
+    """
+
+    def __init__(self, fun, t0, y0, t_bound, method="LIEX3", **kwargs):
+        if method not in EXTRAPOLATION_ORDERS:
+            raise ValueError(f"method {method!r} must be one of {sorted(EXTRAPOLATION_ORDERS)}")
+        self.name = method
+        self.order = EXTRAPOLATION_ORDERS[method]
+        self.sequence = np.arange(1, self.order + 1)
+        super().__init__(fun, t0, y0, t_bound, **kwargs)
+
+    def attempt(self, h: float) -> StepAttempt:
+        frame, g0 = self._begin()
+        y, f_t = self.y, self.jacobian.f_t
+        table = []
+        for n in self.sequence:
+            sub = h / n
+            handle = self.jacobian.factor(sub, y)
+            y_m = y + self.jacobian.solve(handle, g0 + sub * f_t)
+            for m in range(1, n):
+                g_m = self._frame_rhs(frame, m * sub, y_m)
+                y_m = y_m + self.jacobian.solve(handle, g_m + sub * f_t)
+            row = [y_m]
+            for k, previous in enumerate(table[-1] if table else []):
+                ratio = n / self.sequence[len(table) - 1 - k]
+                row.append(row[k] + (row[k] - previous) / (ratio - 1.0))
+            table.append(row)
+        best, lower = table[-1][-1], table[-1][-2]
+        norm = error_norm(best - lower, y, best, self.rtol, self.atol)
+        norm = norm if np.isfinite(norm) else np.inf
+        return self._finish(h, norm, best, g0, frame, self.order - 1)

@@ -1,0 +1,213 @@
+"""The matrix ``W`` of the linearly implicit methods: how it is formed, kept and solved with.
+
+Source
+    ``system.stiff_jacobian(t, y) -> (A_z, A_v)`` if the system has one, otherwise
+    forward differences of ``f`` (step :data:`DIFFERENCE_STEP` relative, with a floor
+    of 1 in the state's units), and ``f_t`` by a forward difference in time at the
+    same state. The methods that use it are W-methods (any ``W`` keeps their order),
+    so ``W`` is formed only now and then (the rule is the method's) and reused.
+
+Second-order structure (:class:`SecondOrderJacobian`)
+    For a multibody state ``y = [z, v]``, ``z = [q, s]``, with ``z' = v`` exactly,
+    ``W = [[0, I], [A_z, A_v]]``: only the acceleration rows are differenced, and
+    ``(I / g - W) u = r`` reduces to ``(I / g - A_v - g A_z) u_v = r_v + g A_z r_z``,
+    ``u_z = g (r_z + u_v)`` (one LU of half the size). Columns of coordinates that
+    cannot move (zero velocity, zero acceleration and a zero row at the first
+    evaluation: the rails, fixed to ground) are not differenced again.
+
+Transport with the bodies' rotations
+    The dynamics of a body of revolution do not change under a rotation of its body
+    frame about its axis, ``e -> e (x) p``, so between two evaluations ``W`` is carried
+    along as ``T W T^T``, ``T`` = right multiplication by ``p = conj(e_ref) (x) e_now``
+    on each body's Euler parameters (and their rates). Without it a ``W`` formed a few
+    milliseconds earlier no longer matches the spin-creep mode of a wheelset at
+    58 rad/s (its Euler-parameter axes have turned by ``omega t / 2``).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from scipy.linalg import lu_factor, lu_solve
+
+#: Relative step of the forward differences (with a floor of 1 in the state's units).
+DIFFERENCE_STEP = 1e-7
+
+
+def _difference(y, j):
+    return DIFFERENCE_STEP * max(1.0, abs(y[j]))
+
+
+class DenseJacobian:
+    """``W`` of a general first-order system ``y' = f(t, y)``: the full matrix.
+
+    Parameters
+    ----------
+    fun
+        ``f(t, y)``.
+    n
+        Size of ``y``.
+    jacobian
+        Optional ``(t, y) -> W``; otherwise forward differences.
+    """
+
+    def __init__(self, fun, n, jacobian=None):
+        self.fun = fun
+        self.n = int(n)
+        self.user = jacobian
+        self.matrix = None
+        self.f_t = np.zeros(self.n)
+        self.evaluations = 0
+
+    def evaluate(self, t, y, f):
+        """Form ``W`` and ``f_t`` at ``(t, y)``; ``f = f(t, y)``."""
+        if self.user is not None:
+            self.matrix = np.array(self.user(t, y), dtype=float)
+        else:
+            matrix = np.empty((self.n, self.n))
+            for j in range(self.n):
+                dy = _difference(y, j)
+                shifted = y.copy()
+                shifted[j] += dy
+                matrix[:, j] = (self.fun(t, shifted) - f) / dy
+            self.matrix = matrix
+        dt = DIFFERENCE_STEP * max(1.0, abs(t))
+        self.f_t = (self.fun(t + dt, y) - f) / dt
+        self.evaluations += 1
+
+    def full(self) -> np.ndarray:
+        """``W`` as a full matrix."""
+        return self.matrix
+
+    def factor(self, g, y):
+        """A handle for solves with ``I / g - W`` (``g = h gamma``, s)."""
+        return lu_factor(np.eye(self.n) / g - self.matrix, check_finite=False)
+
+    def solve(self, handle, r):
+        """``(I / g - W)^-1 r``."""
+        return lu_solve(handle, r, check_finite=False)
+
+
+class SecondOrderJacobian:
+    """``W = [[0, I], [A_z, A_v]]`` of a multibody state ``y = [z, v]`` with ``z' = v``.
+
+    Parameters
+    ----------
+    fun
+        The right-hand side ``f(t, y)``.
+    n_z
+        Size of ``z = [q, s]``.
+    jacobian
+        Optional ``(t, y) -> (A_z, A_v)`` (the system's ``stiff_jacobian``).
+    euler_blocks
+        Start indices in ``z`` of each body's four Euler parameters (the transport
+        of ``W`` with the bodies' rotations); empty: no transport.
+    """
+
+    def __init__(self, fun, n_z, jacobian=None, euler_blocks=()):
+        self.fun = fun
+        self.n_z = int(n_z)
+        self.user = jacobian
+        self.euler_blocks = np.asarray(list(euler_blocks), dtype=np.int64)
+        self.a_z = self.a_v = None
+        self.f_t = np.zeros(2 * self.n_z)
+        self.evaluations = 0
+        self.moving = None  # columns of z (and v) that are differenced
+        self._reference = None  # the Euler parameters at the evaluation
+
+    def evaluate(self, t, y, f):
+        """Form ``A_z``, ``A_v`` and ``f_t`` at ``(t, y)``; ``f = f(t, y)``."""
+        n = self.n_z
+        if self.user is not None:
+            a_z, a_v = self.user(t, y)
+            self.a_z, self.a_v = np.array(a_z, dtype=float), np.array(a_v, dtype=float)
+        else:
+            a_z, a_v = np.zeros((n, n)), np.zeros((n, n))
+            columns = range(n) if self.moving is None else self.moving
+            for j in columns:
+                for block, offset in ((a_z, 0), (a_v, n)):
+                    dy = _difference(y, offset + j)
+                    shifted = y.copy()
+                    shifted[offset + j] += dy
+                    block[:, j] = (self.fun(t, shifted)[n:] - f[n:]) / dy
+            if self.moving is None:
+                self.moving = _moving_coordinates(y, f, a_z, a_v)
+            self.a_z, self.a_v = a_z, a_v
+        dt = DIFFERENCE_STEP * max(1.0, abs(t))
+        self.f_t = np.zeros(2 * n)
+        self.f_t[n:] = (self.fun(t + dt, y)[n:] - f[n:]) / dt
+        self._reference = y[:n].copy()
+        self.evaluations += 1
+
+    def full(self) -> np.ndarray:
+        """``W = [[0, I], [A_z, A_v]]`` as a full matrix (as formed, not transported)."""
+        n = self.n_z
+        matrix = np.zeros((2 * n, 2 * n))
+        matrix[:n, n:] = np.eye(n)
+        matrix[n:, :n], matrix[n:, n:] = self.a_z, self.a_v
+        return matrix
+
+    def factor(self, g, y):
+        """A handle for solves with ``I / g - W`` (``W`` transported to ``y``; ``g`` in s)."""
+        if self.euler_blocks.size:
+            a_z, a_v = _transported(self.a_z, self.a_v, self.euler_blocks, self._reference, y)
+        else:
+            a_z, a_v = self.a_z, self.a_v
+        lu = lu_factor(np.eye(self.n_z) / g - a_v - g * a_z, check_finite=False)
+        return lu, g, a_z
+
+    def solve(self, handle, r):
+        """``(I / g - W)^-1 r`` by the reduced system."""
+        lu, g, a_z = handle
+        n = self.n_z
+        r_z = r[:n]
+        u_v = lu_solve(lu, r[n:] + g * (a_z @ r_z), check_finite=False)
+        return np.concatenate((g * (r_z + u_v), u_v))
+
+
+@numba.njit(cache=True)
+def _transported(a_z, a_v, blocks, z_ref, y):
+    """``T A T^T`` for ``A_z`` and ``A_v``, ``T`` the right multiplication by
+    ``p = conj(e_ref) (x) e_now`` on each body's Euler parameters."""
+    out_z, out_v = a_z.copy(), a_v.copy()
+    rotation = np.empty((4, 4))
+    for k in blocks:
+        r0, r1, r2, r3 = z_ref[k], -z_ref[k + 1], -z_ref[k + 2], -z_ref[k + 3]
+        e0, e1, e2, e3 = y[k], y[k + 1], y[k + 2], y[k + 3]
+        p0 = r0 * e0 - r1 * e1 - r2 * e2 - r3 * e3
+        p1 = r0 * e1 + r1 * e0 + r2 * e3 - r3 * e2
+        p2 = r0 * e2 - r1 * e3 + r2 * e0 + r3 * e1
+        p3 = r0 * e3 + r1 * e2 - r2 * e1 + r3 * e0
+        size = np.sqrt(p0 * p0 + p1 * p1 + p2 * p2 + p3 * p3)
+        p0, p1, p2, p3 = p0 / size, p1 / size, p2 / size, p3 / size
+        if p0 > 1.0 - 1e-14:
+            continue
+        # R(p) e = e (x) p
+        rotation[0, 0], rotation[0, 1], rotation[0, 2], rotation[0, 3] = p0, -p1, -p2, -p3
+        rotation[1, 0], rotation[1, 1], rotation[1, 2], rotation[1, 3] = p1, p0, p3, -p2
+        rotation[2, 0], rotation[2, 1], rotation[2, 2], rotation[2, 3] = p2, -p3, p0, p1
+        rotation[3, 0], rotation[3, 1], rotation[3, 2], rotation[3, 3] = p3, p2, -p1, p0
+        for matrix in (out_z, out_v):
+            rows = rotation @ np.ascontiguousarray(matrix[k : k + 4, :])
+            matrix[k : k + 4, :] = rows
+            columns = np.ascontiguousarray(matrix[:, k : k + 4]) @ rotation.T
+            matrix[:, k : k + 4] = columns
+    return out_z, out_v
+
+
+def _moving_coordinates(y, f, a_z, a_v):
+    """Columns of ``z`` worth differencing: all but coordinates that cannot move.
+
+    A coordinate with zero velocity, zero acceleration and a zero row in
+    ``[A_z, A_v]`` (a body fixed to ground) keeps its value; its columns in ``W``
+    do not enter the stages and stay zero in later evaluations.
+    """
+    n = a_z.shape[0]
+    scale = max(1.0, float(np.max(np.abs(a_z))), float(np.max(np.abs(a_v))))
+    still = (
+        (y[n:] == 0.0)
+        & (np.abs(f[n:]) <= 1e-12)
+        & (np.max(np.abs(a_z), axis=1) <= 1e-9 * scale)
+        & (np.max(np.abs(a_v), axis=1) <= 1e-9 * scale)
+    )
+    return np.flatnonzero(~still)

@@ -79,6 +79,10 @@ class DenseJacobian:
         """``W`` as a full matrix."""
         return self.matrix
 
+    def apply(self, y, dy):
+        """``W dy``."""
+        return self.matrix @ dy
+
     def factor(self, g, y):
         """A handle for solves with ``I / g - W`` (``g = h gamma``, s)."""
         return lu_factor(np.eye(self.n) / g - self.matrix, check_finite=False)
@@ -153,16 +157,82 @@ class SecondOrderJacobian:
             a_z, a_v = _transported(self.a_z, self.a_v, self.euler_blocks, self._reference, y)
         else:
             a_z, a_v = self.a_z, self.a_v
-        lu = lu_factor(np.eye(self.n_z) / g - a_v - g * a_z, check_finite=False)
-        return lu, g, a_z
+        lu, pivots = _lu_factor(np.eye(self.n_z) / g - a_v - g * a_z)
+        return lu, pivots, g, a_z
 
     def solve(self, handle, r):
         """``(I / g - W)^-1 r`` by the reduced system."""
-        lu, g, a_z = handle
+        lu, pivots, g, a_z = handle
+        return _solve_reduced(lu, pivots, g, a_z, r)
+
+    def apply(self, y, dy):
+        """``W dy`` with ``W`` transported to ``y``."""
         n = self.n_z
-        r_z = r[:n]
-        u_v = lu_solve(lu, r[n:] + g * (a_z @ r_z), check_finite=False)
-        return np.concatenate((g * (r_z + u_v), u_v))
+        if self.euler_blocks.size:
+            a_z, a_v = _transported(self.a_z, self.a_v, self.euler_blocks, self._reference, y)
+        else:
+            a_z, a_v = self.a_z, self.a_v
+        return np.concatenate((dy[n:], a_z @ dy[:n] + a_v @ dy[n:]))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _lu_factor(matrix):
+    """LU factors with partial pivoting (Golub & Van Loan, alg. 3.4.1), packed; pivots."""
+    lu = matrix.copy()
+    n = lu.shape[0]
+    pivots = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(lu[i, k]) > abs(lu[p, k]):
+                p = i
+        pivots[k] = p
+        if p != k:
+            for j in range(n):
+                lu[k, j], lu[p, j] = lu[p, j], lu[k, j]
+        pivot = lu[k, k]
+        if pivot == 0.0:
+            continue  # singular: the solve returns non-finite values, the step is rejected
+        for i in range(k + 1, n):
+            lu[i, k] /= pivot
+            factor = lu[i, k]
+            if factor != 0.0:
+                for j in range(k + 1, n):
+                    lu[i, j] -= factor * lu[k, j]
+    return lu, pivots
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _lu_solve(lu, pivots, b):
+    x = b.copy()
+    n = x.size
+    for k in range(n):
+        p = pivots[k]
+        if p != k:
+            x[k], x[p] = x[p], x[k]
+    for i in range(n):
+        total = x[i]
+        for j in range(i):
+            total -= lu[i, j] * x[j]
+        x[i] = total
+    for i in range(n - 1, -1, -1):
+        total = x[i]
+        for j in range(i + 1, n):
+            total -= lu[i, j] * x[j]
+        x[i] = total / lu[i, i]
+    return x
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _solve_reduced(lu, pivots, g, a_z, r):
+    """``u_v = (I / g - A_v - g A_z)^-1 (r_v + g A_z r_z)``, ``u_z = g (r_z + u_v)``."""
+    n = a_z.shape[0]
+    r_z = r[:n]
+    u_v = _lu_solve(lu, pivots, r[n:] + g * (a_z @ r_z))
+    out = np.empty(2 * n)
+    out[:n] = g * (r_z + u_v)
+    out[n:] = u_v
+    return out
 
 
 @numba.njit(cache=True)

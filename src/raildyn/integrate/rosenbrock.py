@@ -25,9 +25,11 @@ W-methods of order 3 for partial differential algebraic equations of index 1*, B
     embedded order 3, A-stable (``R(inf)`` = 0.63).
 
 Jacobian rule
-    ``W`` is formed at the start, after ``jacobian_max_age`` accepted steps, and after
-    an error-test rejection when the ``W`` in use was not formed at the current
-    accepted state. The LU is renewed at every attempt (the step changes each time).
+    ``W`` is formed at the start, after ``jacobian_max_age`` (25) accepted steps, and
+    after an error-test rejection when the ``W`` in use is ``refresh_after_rejection``
+    (5) or more accepted steps old, or at the second rejection in a row with a ``W``
+    not formed at the current state. The LU is renewed at every attempt (the step
+    changes each time; 36 x 36, compiled, ~10 us).
 
 Spinning bodies
     The step is taken in the frame turning with the fast-spinning bodies
@@ -152,6 +154,9 @@ class LinearlyImplicitMethod(OneStepMethod):
         finite-difference one.
     jacobian_max_age
         Accepted steps after which ``W`` is formed again.
+    refresh_after_rejection
+        After an error-test rejection ``W`` is formed again if it is at least this
+        many accepted steps old.
     frame
         A :class:`~raildyn.integrate.spin_frame.SpinFrame`, or ``None``.
     """
@@ -160,7 +165,7 @@ class LinearlyImplicitMethod(OneStepMethod):
 
     def __init__(self, fun, t0, y0, t_bound, *, rtol=1e-6, atol=1e-8, max_step=np.inf,
                  min_step=1e-9, first_step=None, jacobian=None, jacobian_max_age=25,
-                 frame=None):  # fmt: skip
+                 refresh_after_rejection=5, frame=None):  # fmt: skip
         super().__init__(t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step,
                          min_step=min_step)  # fmt: skip
         self.fun = fun
@@ -168,11 +173,12 @@ class LinearlyImplicitMethod(OneStepMethod):
         self.jacobian_max_age = int(jacobian_max_age)
         if self.jacobian_max_age < 1:
             raise ValueError(f"jacobian_max_age = {jacobian_max_age} must be >= 1")
+        self.refresh_after_rejection = max(1, int(refresh_after_rejection))
         self.frame = frame
         self._interpolation = None
         self.f = self._rhs(self.t, self.y)
         self.age = None  # accepted steps since W was formed; None: not formed yet
-        self._fresh = False  # W formed at the current accepted state
+        self._rejections = 0  # error-test rejections since the last accepted step
         self.h_abs = self._first_step() if first_step is None else float(first_step)
 
     @property
@@ -198,7 +204,13 @@ class LinearlyImplicitMethod(OneStepMethod):
         return lambda tt: self.frame.from_frame(frame, tt - t0, inner(tt))
 
     def reset_state(self, t, y):
-        """The projected state replaces the accepted one (its derivative re-evaluated)."""
+        """The projected state replaces the accepted one (its derivative re-evaluated).
+
+        (Correcting the old derivative by ``W`` times the projection's change instead
+        saves one right-hand side per step, but on the reference case it made the
+        step collapse within 0.05 s: the projection also moves the contact
+        coordinates, where ``W`` is not accurate enough.)
+        """
         self.t, self.y = float(t), np.array(y, dtype=float)
         self.f = self._rhs(self.t, self.y)
 
@@ -236,10 +248,11 @@ class LinearlyImplicitMethod(OneStepMethod):
             self.t_old, self.y_old = self.t, self.y
             self.t, self.y, self.f = t_new, y_new, f_new
             self.age += 1
-            self._fresh = False
+            self._rejections = 0
             return StepAttempt(True, norm, h, h_next)
         h_next = self.proposal(h, norm, order, rejected_before=True)
-        if not self._fresh:
+        self._rejections += 1
+        if self.age >= self.refresh_after_rejection or (self._rejections >= 2 and self.age > 0):
             self._new_jacobian()
         return StepAttempt(False, norm, h, h_next)
 
@@ -252,7 +265,6 @@ class LinearlyImplicitMethod(OneStepMethod):
     def _new_jacobian(self):
         self.jacobian.evaluate(self.t, self.y, self.f)
         self.age = 0
-        self._fresh = True
 
     def _first_step(self) -> float:
         """Hairer, Norsett & Wanner's starting step (*Solving ODEs I*, sec. II.4)."""

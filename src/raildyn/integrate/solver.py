@@ -80,8 +80,10 @@ METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": 
 #: (:mod:`raildyn.integrate.extrapolation`).
 OWN_METHODS = tuple(TABLEAUX) + tuple(EXTRAPOLATION_ORDERS)
 #: Options of the linearly implicit methods that ``simulate(solver_options=...)`` takes.
-SOLVER_OPTIONS = ("jacobian_max_age", "transport", "spin_frame")
-#: DOP853 while not stiff, BDF while stiff (:mod:`raildyn.integrate.switching`).
+SOLVER_OPTIONS = (
+    "jacobian_max_age", "refresh_after_rejection", "transport", "spin_frame",
+)  # fmt: skip
+#: DOP853 while not stiff, ROS34PW2 while stiff (:mod:`raildyn.integrate.switching`).
 AUTO = "auto"
 STABILIZATIONS = ("projection", "baumgarte", "none")
 
@@ -265,10 +267,12 @@ def simulate(
         (a run in pieces continues with the method the previous piece ended with,
         ``SimulationResult.final_method``).
     solver_options
-        Options of the Rosenbrock-W methods: ``jacobian_max_age`` (accepted steps a
-        Jacobian is reused, default 25) and ``transport`` (turn the Jacobian with the
-        bodies' Euler parameters, default ``True``) and ``spin_frame`` (step the Euler
-        parameters of spinning bodies in a frame turning with them, default ``True``).
+        Options of the linearly implicit methods (``ROS34PW2``, ..., ``LIEX4``):
+        ``jacobian_max_age`` (accepted steps a ``W`` is reused, default 25),
+        ``refresh_after_rejection`` (5), ``transport`` (turn ``W`` with the bodies' Euler parameters,
+        ``True``) and ``spin_frame`` (step spinning bodies in a frame turning with them,
+        ``True``); see :mod:`raildyn.integrate.rosenbrock`. An unknown key or a bad
+        value is a ``ParameterError``.
 
     Raises
     ------
@@ -276,10 +280,7 @@ def simulate(
         With ``time``, ``cause`` and the partial ``results``.
     """
     _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step)
-    solver_options = dict(solver_options or {})
-    for key in solver_options:
-        if key not in SOLVER_OPTIONS:
-            raise ParameterError("solver_options", key, f"must be one of {SOLVER_OPTIONS}")
+    solver_options = _checked_solver_options(solver_options)
     starts = ("DOP853", "Radau", "BDF", *OWN_METHODS)
     if auto_start not in starts:
         raise ParameterError("auto_start", auto_start, f"must be one of {starts}")
@@ -482,6 +483,20 @@ def _compiled_stabiliser(system, stabilization):
     if stabilization != "projection":
         return None
     return getattr(getattr(system, "evaluator", None), "stabilise", None)
+
+
+def _checked_solver_options(options) -> dict:
+    options = dict(options or {})
+    for key, value in options.items():
+        if key not in SOLVER_OPTIONS:
+            raise ParameterError("solver_options", key, f"must be one of {SOLVER_OPTIONS}")
+        if key in ("jacobian_max_age", "refresh_after_rejection") and not (
+            isinstance(value, int | np.integer) and value >= 1
+        ):
+            raise ParameterError(f"solver_options[{key!r}]", value, "must be an integer >= 1")
+        if key in ("transport", "spin_frame") and not isinstance(value, bool):
+            raise ParameterError(f"solver_options[{key!r}]", value, "must be True or False")
+    return options
 
 
 def _method_name(solver) -> str:

@@ -98,9 +98,11 @@ def test_dop853_recovers_from_failing_long_steps_and_keeps_the_exact_solution(fa
     assert result.rejected_steps < result.steps
 
 
-@pytest.mark.parametrize("method", ["RK45", "Radau", "BDF"])
+@pytest.mark.parametrize("method", ["RK45", "Radau", "BDF", "ROS34PW2", "LIEX4"])
 def test_other_methods_recover_from_failing_long_steps(method):
-    """Same stand-in with the other solvers (Radau and BDF reset their step history)."""
+    """Same stand-in with the other solvers (Radau and BDF reset their step history;
+    raildyn's linearly implicit methods go back to the accepted state through
+    ``retry_from`` of their solver contract)."""
     system, y0, z_static = _mass_on_springs(reach=4e-3)
     result = simulate(system, y0, 0.5, method=method, rtol=1e-8, atol=1e-10)
     assert result.status == "completed" and result.rejected_steps > 0

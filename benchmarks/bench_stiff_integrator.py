@@ -9,8 +9,8 @@ Cases (through ``raildyn.integrate.simulate`` / ``raildyn.simulate``, compiled R
   horizon is 10 s by default (the tight reference run takes minutes on the shared
   machine); ``--full`` runs the issue's 30 s.
 * ``braking_to_rest``: 2000 N m of brake torque from 0.25 m/s until the wheelset stops
-  (as in ``bench_integrators.py``). Accuracy: the forward speed against BDF at rtol 1e-8
-  and the stop time against rigid rolling.
+  (as in ``bench_integrators.py``). Accuracy: the forward speed against Radau at rtol
+  1e-9 and the stop time against rigid rolling.
 
 For each method: wall and CPU real-time factors, RHS count, steps, Jacobians, and for
 the Rosenbrock-W runs where the CPU time goes (RHS, LU factors and solves, the rest).
@@ -28,7 +28,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -37,8 +36,9 @@ from bench_dynamics import model_at
 from bench_integrators import BRAKE_SPEED, BRAKE_TORQUE, SPIN_INERTIA, TOTAL_MASS
 
 import raildyn as rd
-import raildyn.integrate.rosenbrock as rosenbrock
+import raildyn.integrate.jacobian as jacobian_module
 import raildyn.integrate.solver as solver_module
+import raildyn.integrate.spin_frame as spin_frame
 from raildyn.simulation import events_of
 
 SPEED = 25.0
@@ -47,29 +47,33 @@ SPEED = 25.0
 class _Watch:
     """Records the Rosenbrock-W solvers that ``simulate`` creates (for their counters)."""
 
+    NAMES = ("RosenbrockW", "ExtrapolatedEuler")
+
     def __init__(self):
         self.solvers = []
-        self._original = solver_module.RosenbrockW
+        self._originals = {name: getattr(solver_module, name) for name in self.NAMES}
 
     def __enter__(self):
         watch = self
+        for name, original in self._originals.items():
 
-        class Watched(self._original):
-            def __init__(self, *args, **kwargs):
-                super().__init__(*args, **kwargs)
-                watch.solvers.append(self)
+            class Watched(original):
+                def __init__(self, *args, **kwargs):
+                    super().__init__(*args, **kwargs)
+                    watch.solvers.append(self)
 
-        solver_module.RosenbrockW = Watched
+            setattr(solver_module, name, Watched)
         return self
 
     def __exit__(self, *exc):
-        solver_module.RosenbrockW = self._original
+        for name, original in self._originals.items():
+            setattr(solver_module, name, original)
 
     def counts(self):
         return {
             "jacobians": sum(s.jacobian.evaluations for s in self.solvers),
-            "lu_factors": sum(s.n_attempts for s in self.solvers),
-            "stage_solves": sum(s.n_attempts * s.tableau.stages for s in self.solvers),
+            "lu_factors": sum(s.n_attempts * s.factors_per_attempt for s in self.solvers),
+            "stage_solves": sum(s.n_attempts * s.solves_per_attempt for s in self.solvers),
             "error_test_rejections": sum(s.n_rejected for s in self.solvers),
         }
 
@@ -82,20 +86,21 @@ def calibration_us() -> float:
 
 
 def unit_costs(model, y):
-    """Microseconds of one RHS, one 36 x 36 LU factor and one reduced stage solve."""
+    """Microseconds of one RHS, one reduced LU factor and one reduced stage solve.
+
+    The LU and the solve are the compiled kernels the methods use
+    (:mod:`raildyn.integrate.jacobian`), on a matrix of the reduced size (36 x 36).
+    """
     system = model.system
     n = system.n_qs
     matrix = np.eye(n) + 0.01 * np.random.default_rng(1).standard_normal((n, n))
-    lu = lu_factor(matrix)
-    r = np.ones(n)
+    lu, pivots = jacobian_module._lu_factor(matrix)
+    r = np.ones(2 * n)
     return {
         "rhs_us": 1e6 * per_call(lambda: system.rhs(0.0, y), 200),
-        "lu_factor_us": 1e6 * per_call(lambda: lu_factor(matrix, check_finite=False), 2000),
+        "lu_factor_us": 1e6 * per_call(lambda: jacobian_module._lu_factor(matrix), 2000),
         "stage_solve_us": 1e6
-        * per_call(
-            lambda: np.concatenate((r + lu_solve(lu, r + matrix @ r, check_finite=False), r)),
-            2000,
-        ),
+        * per_call(lambda: jacobian_module._solve_reduced(lu, pivots, 1e-3, matrix, r), 2000),
     }
 
 
@@ -217,22 +222,24 @@ def main(argv=None):
     figures["unit_costs"] = costs
     print("unit costs (us): " + ", ".join(f"{k} {v:.1f}" for k, v in costs.items()))
     cases = [
-        ("DOP853", 1e-4, None), ("DOP853", 1e-6, None),
-        ("ROS34PW2", 1e-3, None), ("ROS34PW2", 1e-4, None), ("ROS34PW2", 1e-5, None),
-        ("ROS34PW2", 1e-6, None), ("ROS3PW", 1e-4, None),
-        ("ROS34PW2", 1e-4, {"spin_frame": False}), ("ROS34PW2", 1e-4, {"transport": False}),
+        ("DOP853", 1e-4, None), ("DOP853", 1e-5, None), ("DOP853", 1e-6, None),
+        ("ROS34PW2", 1e-4, None), ("ROS34PW2", 1e-5, None), ("ROS34PW2", 1e-6, None),
+        ("ROS3PW", 1e-5, None), ("LIEX3", 1e-5, None),
+        ("LIEX4", 1e-4, None), ("LIEX4", 3e-5, None), ("LIEX4", 1e-5, None),
+        ("LIEX4", 3e-5, {"spin_frame": False}), ("LIEX4", 3e-5, {"transport": False}),
+        ("LIEX4", 3e-5, {"jacobian_max_age": 50}),
     ]  # fmt: skip
     if args.quick:
         cases = cases[:4]
     figures["reference_25"] = reference_case(t_end, cases, costs)
-    braking_cases = [("BDF", 1e-8), ("auto", 1e-6), ("Radau", 1e-6), ("ROS34PW2", 1e-6),
-                     ("ROS34PW2", 1e-7), ("LIEX4", 1e-6)]  # fmt: skip
+    braking_cases = [("Radau", 1e-9), ("auto", 1e-6), ("Radau", 1e-6), ("ROS34PW2", 1e-6),
+                     ("ROS34PW2", 1e-7), ("LIEX4", 1e-6), ("LIEX4", 1e-7)]  # fmt: skip
     if args.quick:
-        braking_cases = braking_cases[:1] + braking_cases[3:4]
+        braking_cases = braking_cases[2:4]
     figures["braking_to_rest"] = braking(braking_cases)
-    figures["rosenbrock_defaults"] = {
-        "difference_step": rosenbrock.DIFFERENCE_STEP,
-        "spin_threshold_rad_s": rosenbrock.SPIN_THRESHOLD,
+    figures["defaults"] = {
+        "difference_step": jacobian_module.DIFFERENCE_STEP,
+        "spin_threshold_rad_s": spin_frame.SPIN_THRESHOLD,
     }
     write_results("stiff_integrator_quick" if args.quick else "stiff_integrator", figures)
 

@@ -46,6 +46,14 @@ class ExtrapolatedEuler(LinearlyImplicitMethod):
         self.sequence = np.arange(1, self.order + 1)
         super().__init__(fun, t0, y0, t_bound, **kwargs)
 
+    @property
+    def factors_per_attempt(self) -> int:
+        return self.order
+
+    @property
+    def solves_per_attempt(self) -> int:
+        return self.order * (self.order + 1) // 2
+
     def attempt(self, h: float) -> StepAttempt:
         frame, g0 = self._begin()
         y, f_t = self.y, self.jacobian.f_t

@@ -295,6 +295,14 @@ class RosenbrockW(LinearlyImplicitMethod):
         self.order = self.tableau.order
         super().__init__(fun, t0, y0, t_bound, **kwargs)
 
+    @property
+    def factors_per_attempt(self) -> int:
+        return 1
+
+    @property
+    def solves_per_attempt(self) -> int:
+        return self.tableau.stages
+
     def attempt(self, h: float) -> StepAttempt:
         tab = self.tableau
         frame, g0 = self._begin()

@@ -269,10 +269,10 @@ def simulate(
     solver_options
         Options of the linearly implicit methods (``ROS34PW2``, ..., ``LIEX4``):
         ``jacobian_max_age`` (accepted steps a ``W`` is reused, default 25),
-        ``refresh_after_rejection`` (5), ``transport`` (turn ``W`` with the bodies' Euler parameters,
-        ``True``) and ``spin_frame`` (step spinning bodies in a frame turning with them,
-        ``True``); see :mod:`raildyn.integrate.rosenbrock`. An unknown key or a bad
-        value is a ``ParameterError``.
+        ``refresh_after_rejection`` (5), ``transport`` (turn ``W`` with the bodies'
+        Euler parameters, ``True``) and ``spin_frame`` (step spinning bodies in a frame
+        turning with them, ``True``); see :mod:`raildyn.integrate.rosenbrock`. An
+        unknown key or a bad value is a ``ParameterError``.
 
     Raises
     ------

@@ -9,11 +9,13 @@ Cases (through ``raildyn.integrate.simulate`` / ``raildyn.simulate``, compiled R
   horizon is 10 s by default (the tight reference run takes minutes on the shared
   machine); ``--full`` runs the issue's 30 s.
 * ``braking_to_rest``: 2000 N m of brake torque from 0.25 m/s until the wheelset stops
-  (as in ``bench_integrators.py``). Accuracy: the forward speed against Radau at rtol
-  1e-9 and the stop time against rigid rolling.
+  (as in ``bench_integrators.py``). Accuracy: the forward speed against BDF at rtol
+  1e-8 (the reference of ``bench_integrators.py``) and the stop time against rigid
+  rolling.
 
-For each method: wall and CPU real-time factors, RHS count, steps, Jacobians, and for
-the Rosenbrock-W runs where the CPU time goes (RHS, LU factors and solves, the rest).
+For each method: wall and CPU real-time factors, RHS count, steps, Jacobians, and where
+the CPU time goes (``cpu_budget``: in the right-hand side, in the LU factors and solves
+of the linearly implicit methods, the rest: stepping, projection, output, Python).
 ``calibration_solve63_us``: a dense 63 x 63 ``numpy.linalg.solve`` timed in the same run.
 Figures go to ``benchmarks/results/stiff_integrator.json``.
 
@@ -33,7 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _timing import per_call, write_results
 from bench_dynamics import model_at
-from bench_integrators import BRAKE_SPEED, BRAKE_TORQUE, SPIN_INERTIA, TOTAL_MASS
+from bench_integrators import BRAKE_SPEED, BRAKE_TORQUE, SPIN_INERTIA, TOTAL_MASS, _Counts
 
 import raildyn as rd
 import raildyn.integrate.jacobian as jacobian_module
@@ -104,8 +106,44 @@ def unit_costs(model, y):
     }
 
 
+class _CpuClock:
+    """CPU seconds spent in the right-hand side and in the methods' LU factors and solves.
+
+    Wraps ``system.rhs`` and ``SecondOrderJacobian.factor`` / ``solve`` for one run
+    (the clock calls add ~1 us to each).
+    """
+
+    def __init__(self, system):
+        self.system = system
+        self.rhs_s = self.linear_s = 0.0
+        self._factor = jacobian_module.SecondOrderJacobian.factor
+        self._solve = jacobian_module.SecondOrderJacobian.solve
+
+    def _timed(self, function, slot):
+        def timed(*args):
+            start = time.process_time()
+            try:
+                return function(*args)
+            finally:
+                setattr(self, slot, getattr(self, slot) + time.process_time() - start)
+
+        return timed
+
+    def __enter__(self):
+        self.system.rhs = self._timed(type(self.system).rhs.__get__(self.system), "rhs_s")
+        cls = jacobian_module.SecondOrderJacobian
+        cls.factor = self._timed(self._factor, "linear_s")
+        cls.solve = self._timed(self._solve, "linear_s")
+        return self
+
+    def __exit__(self, *exc):
+        del self.system.rhs
+        jacobian_module.SecondOrderJacobian.factor = self._factor
+        jacobian_module.SecondOrderJacobian.solve = self._solve
+
+
 def reference_run(model, y0, t_end, method, rtol, atol, options=None):
-    with _Watch() as watch:
+    with _Watch() as watch, _CpuClock(model.system) as clock:
         wall, cpu = time.perf_counter(), time.process_time()
         result = solver_module.simulate(
             model.system, y0, t_end, method=method, rtol=rtol, atol=atol, output_interval=0.01,
@@ -123,22 +161,15 @@ def reference_run(model, y0, t_end, method, rtol, atol, options=None):
     }  # fmt: skip
     if watch.solvers:
         figures.update(watch.counts())
+    rest = cpu - clock.rhs_s - clock.linear_s
+    figures["cpu_budget"] = {
+        "rhs_s": clock.rhs_s, "linear_algebra_s": clock.linear_s, "rest_s": rest,
+        "rest_per_step_us": 1e6 * rest / result.steps,
+    }  # fmt: skip
     return result, figures
 
 
-def time_budget(figures, costs):
-    """Split the CPU time of a Rosenbrock-W run into RHS, linear algebra and the rest."""
-    rhs = figures["rhs"] * costs["rhs_us"] * 1e-6
-    linear = (figures["lu_factors"] * costs["lu_factor_us"]
-              + figures["stage_solves"] * costs["stage_solve_us"]) * 1e-6  # fmt: skip
-    rest = figures["cpu_s"] - rhs - linear
-    return {
-        "rhs_s": rhs, "linear_algebra_s": linear, "rest_s": rest,
-        "rest_per_step_us": 1e6 * rest / figures["steps"],
-    }  # fmt: skip
-
-
-def reference_case(t_end, cases, costs):
+def reference_case(t_end, cases):
     model = model_at(SPEED)
     y0 = model.initial_state(SPEED)
     lateral_index = model.coordinates("wheelset").start + 1
@@ -153,8 +184,6 @@ def reference_case(t_end, cases, costs):
         lateral = result.y[:, lateral_index]
         n = min(lateral.size, lateral_ref.size)
         figures["error_of_peak"] = float(np.max(np.abs(lateral[:n] - lateral_ref[:n]))) / peak
-        if "lu_factors" in figures:
-            figures["time_budget"] = time_budget(figures, costs)
         rows.append(figures)
         print_row("reference_25", figures)
     return rows
@@ -165,9 +194,11 @@ def braking(cases):
     scenario = rd.scenarios.TorqueSequence(BRAKE_SPEED, [(0.0, -BRAKE_TORQUE)])
     rows, speeds = [], {}
     for method, rtol in cases:
-        wall, cpu = time.perf_counter(), time.process_time()
-        results = rd.simulate(model, scenario, 1.0, method=method, rtol=rtol, atol=rtol * 1e-3)
-        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        with _Counts() as counts, _Watch() as watch:
+            wall, cpu = time.perf_counter(), time.process_time()
+            results = rd.simulate(model, scenario, 1.0, method=method, rtol=rtol,
+                                  atol=rtol * 1e-3)  # fmt: skip
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
         radius = float(results.series("rolling radius", "right")[0])
         deceleration = BRAKE_TORQUE / (radius * (TOTAL_MASS + SPIN_INERTIA / radius**2))
         stops = [t for name, t in events_of(results) if name == "wheelset stopped"]
@@ -177,8 +208,11 @@ def braking(cases):
             "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
             "real_time_factor": simulated / wall, "cpu_real_time_factor": simulated / cpu,
             "stop_time_s": stops[0] if stops else None,
-            "rigid_rolling_stop_time_s": BRAKE_SPEED / deceleration,
+            "rigid_rolling_stop_time_s": BRAKE_SPEED / deceleration, "steps": counts.steps,
+            "rhs": counts.rhs, "method_switches": counts.switches,
         }  # fmt: skip
+        if watch.solvers:
+            figures.update(watch.counts())
         speeds[(method, rtol)] = results.series("forward speed")
         rows.append(figures)
         print_row("braking_to_rest", figures)
@@ -231,8 +265,8 @@ def main(argv=None):
     ]  # fmt: skip
     if args.quick:
         cases = cases[:4]
-    figures["reference_25"] = reference_case(t_end, cases, costs)
-    braking_cases = [("Radau", 1e-9), ("auto", 1e-6), ("Radau", 1e-6), ("ROS34PW2", 1e-6),
+    figures["reference_25"] = reference_case(t_end, cases)
+    braking_cases = [("BDF", 1e-8), ("auto", 1e-6), ("Radau", 1e-6), ("ROS34PW2", 1e-6),
                      ("ROS34PW2", 1e-7), ("LIEX4", 1e-6), ("LIEX4", 1e-7)]  # fmt: skip
     if args.quick:
         braking_cases = braking_cases[2:4]

@@ -178,8 +178,10 @@ def simulate(
         Time (s) between outputs (the outputs are the integrator's dense output,
         projected onto the constraints; the step size does not depend on it).
     method, rtol, atol, max_step
-        Integrator and tolerances (:func:`raildyn.integrate.solver.simulate`);
-        ``"auto"`` switches between DOP853 and BDF on a stiffness test (runs to rest).
+        Integrator and tolerances (:func:`raildyn.integrate.solver.simulate`: scipy's
+        methods or raildyn's linearly implicit ``"ROS34PW2"``, ``"LIEX4"``, ...);
+        ``"auto"`` switches between DOP853 and ROS34PW2 on a stiffness test (runs to
+        rest).
     events
         Further event functions ``g(t, y)`` (``terminal``, ``direction``, ``name``).
         The scenario adds its own (wheel lock, wheelset stopped).

@@ -17,10 +17,11 @@ from raildyn.integrate.projection import (
     project_positions,
     project_velocities,
 )
-from raildyn.integrate.solver import METHODS, SimulationResult, simulate
+from raildyn.integrate.solver import METHODS, OWN_METHODS, SimulationResult, simulate
 
 __all__ = [
     "METHODS",
+    "OWN_METHODS",
     "Event",
     "SimulationResult",
     "angular_velocity_event",

@@ -4,10 +4,12 @@ Formulation
     Index-1 DAE: the augmented system is solved for ``(q_dd, s_dd, lambda)`` at
     every right-hand-side evaluation, and the ODE ``y' = f(t, y)`` in
     ``y = [q, s, q_dot, s_dot]`` is integrated by an error-controlled method
-    (scipy's DOP853 / RK45 explicit Runge-Kutta pairs, or the implicit Radau IIA
-    / BDF for stiff runs), stepped one accepted step at a time. ``method="auto"``
-    switches between DOP853 and BDF on a stiffness test
-    (:mod:`raildyn.integrate.switching`): runs that come to rest are stiff at the end.
+    (scipy's DOP853 / RK45 explicit Runge-Kutta pairs, the implicit Radau IIA /
+    BDF, or raildyn's own linearly implicit methods ROS34PW2, ROS3PW, ROS34PW3,
+    LIEX3, LIEX4 behind the contract of :mod:`raildyn.integrate.contract`),
+    stepped one accepted step at a time. ``method="auto"`` switches between
+    DOP853 and ROS34PW2 on a stiffness test (:mod:`raildyn.integrate.switching`):
+    runs that come to rest are stiff at the end.
 
 Stabilisation (default ``"projection"``)
     After each accepted step whose constraint violation exceeds
@@ -42,7 +44,7 @@ Rejected trial steps
     below ``min_step``.
 
 Failure
-    A step below ``min_step``, a step-size collapse in scipy, a failure of the
+    A step below ``min_step``, a step-size collapse in the method, a failure of the
     right-hand side at an accepted state, a non-finite state or a projection
     that does not converge raises :class:`~raildyn.errors.IntegrationError`
     naming the time, the step and the cause, with the results up to that time

@@ -17,7 +17,8 @@ For each method: wall and CPU real-time factors, RHS count, steps, Jacobians, an
 the CPU time goes (``cpu_budget``: in the right-hand side, in the LU factors and solves
 of the linearly implicit methods, the rest: stepping, projection, output, Python).
 ``calibration_solve63_us``: a dense 63 x 63 ``numpy.linalg.solve`` timed in the same run.
-Figures go to ``benchmarks/results/stiff_integrator.json``.
+Figures go to ``benchmarks/results/stiff_integrator.json`` (``--full``:
+``stiff_integrator_30s.json``).
 
 Run: ``python benchmarks/bench_stiff_integrator.py [--full] [--quick]``.
 """
@@ -275,7 +276,8 @@ def main(argv=None):
         "difference_step": jacobian_module.DIFFERENCE_STEP,
         "spin_threshold_rad_s": spin_frame.SPIN_THRESHOLD,
     }
-    write_results("stiff_integrator_quick" if args.quick else "stiff_integrator", figures)
+    name = "stiff_integrator" + ("_quick" if args.quick else "_30s" if args.full else "")
+    write_results(name, figures)
 
 
 if __name__ == "__main__":

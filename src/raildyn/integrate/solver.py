@@ -262,7 +262,8 @@ def simulate(
     min_step
         Smallest step (s) a trial step rejected because the right-hand side failed
         (``ConstraintError``, ``ContactError``, non-finite values) is retried with;
-        below it the run fails.
+        below it the run fails. The own linearly implicit methods also fail when
+        their error test asks for a step below it.
     auto_start
         With ``method="auto"``: the method to start with, ``"DOP853"``, ``"Radau"``
         or ``"BDF"``
@@ -529,6 +530,7 @@ def _solver_class(method, system, solver_options):
                    **kwargs)  # fmt: skip
 
     factory.__name__ = method
+    factory.takes_min_step = True  # the own methods also stop their error test at min_step
     return factory
 
 
@@ -552,6 +554,8 @@ def _start_solver(solver_class, fun, counter, t0, y0, t_end, *, first_step, min_
     the first step is set to a quarter of that trial step, and so on.
     """
     first_failure = None
+    if getattr(solver_class, "takes_min_step", False):
+        options = dict(options, min_step=min_step)
     while True:
         try:
             return solver_class(fun, t0, y0, t_end, first_step=first_step, **options)

@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from raildyn.conventions import GRAVITY
-from raildyn.errors import ParameterError
+from raildyn.errors import IntegrationError, ParameterError
 from raildyn.integrate.events import coordinate_event
 from raildyn.integrate.extrapolation import ExtrapolatedEuler
 from raildyn.integrate.initial import consistent_initial_state
@@ -247,3 +247,17 @@ def test_bad_method_tolerances_and_options_are_parameter_errors():
         simulate(system, y0, 1.0, method="LIEX4", solver_options={"jacobian_max_age": 0})
     with pytest.raises(ParameterError, match="spin_frame"):
         simulate(system, y0, 1.0, method="LIEX4", solver_options={"spin_frame": "yes"})
+
+
+def test_an_error_test_that_keeps_failing_stops_below_min_step_with_the_results():
+    """The undamped circle pendulum (period 2.2 s) at rtol 1e-10 needs steps of a few ms;
+    with min_step = 50 ms the error test keeps failing: IntegrationError naming the step
+    and min_step, with the results up to that time."""
+    system, y0, _, _, _ = _damped_circle_pendulum(damping=0.0)
+    with pytest.raises(IntegrationError) as info:
+        simulate(system, y0, 2.0, method="ROS34PW2", rtol=1e-10, atol=1e-14, min_step=0.05,
+                 first_step=0.1, output_interval=0.01)  # fmt: skip
+    err = info.value
+    assert "below min_step" in err.cause and "error test" in err.cause
+    assert err.results.status == "failed"
+    assert err.results.t[0] == 0.0 and err.results.t[-1] <= err.time + 1e-12

@@ -4,10 +4,12 @@ Formulation
     Index-1 DAE: the augmented system is solved for ``(q_dd, s_dd, lambda)`` at
     every right-hand-side evaluation, and the ODE ``y' = f(t, y)`` in
     ``y = [q, s, q_dot, s_dot]`` is integrated by an error-controlled method
-    (scipy's DOP853 / RK45 explicit Runge-Kutta pairs, or the implicit Radau IIA
-    / BDF for stiff runs), stepped one accepted step at a time. ``method="auto"``
-    switches between DOP853 and Radau on a stiffness test
-    (:mod:`raildyn.integrate.switching`): runs that come to rest are stiff at the end.
+    (scipy's DOP853 / RK45 explicit Runge-Kutta pairs, the implicit Radau IIA /
+    BDF, or raildyn's own linearly implicit methods ROS34PW2, ROS3PW, ROS34PW3,
+    LIEX3, LIEX4 behind the contract of :mod:`raildyn.integrate.contract`),
+    stepped one accepted step at a time. ``method="auto"`` switches between
+    DOP853 and ROS34PW2 on a stiffness test (:mod:`raildyn.integrate.switching`):
+    runs that come to rest are stiff at the end.
 
 Stabilization (default ``"projection"``)
     After each accepted step whose constraint violation exceeds
@@ -42,7 +44,7 @@ Rejected trial steps
     below ``min_step``.
 
 Failure
-    A step below ``min_step``, a step-size collapse in scipy, a failure of the
+    A step below ``min_step``, a step-size collapse in the method, a failure of the
     right-hand side at an accepted state, a non-finite state or a projection
     that does not converge raises :class:`~raildyn.errors.IntegrationError`
     naming the time, the step and the cause, with the results up to that time
@@ -65,11 +67,28 @@ from raildyn.errors import (
     ParameterError,
     RaildynError,
 )
+from raildyn.integrate.contract import OneStepMethod
+from raildyn.integrate.extrapolation import EXTRAPOLATION_ORDERS, ExtrapolatedEuler
+from raildyn.integrate.jacobian import SecondOrderJacobian
 from raildyn.integrate.projection import constraint_violation, project_positions
+from raildyn.integrate.rosenbrock import TABLEAUX, RosenbrockW
+from raildyn.integrate.spin_frame import SpinFrame
 from raildyn.integrate.switching import StiffnessSwitch
 
+#: scipy's solvers, stepped one step at a time.
 METHODS = {"DOP853": DOP853, "RK45": RK45, "RK23": RK23, "Radau": Radau, "BDF": BDF}
-#: DOP853 while not stiff, Radau while stiff (:mod:`raildyn.integrate.switching`).
+#: raildyn's own linearly implicit methods: Rosenbrock-W (:mod:`raildyn.integrate.rosenbrock`)
+#: by tableau name and extrapolated linearly implicit Euler
+#: (:mod:`raildyn.integrate.extrapolation`).
+OWN_METHODS = tuple(TABLEAUX) + tuple(EXTRAPOLATION_ORDERS)
+#: Options of the linearly implicit methods that ``simulate(solver_options=...)`` takes.
+SOLVER_OPTIONS = (
+    "jacobian_max_age", "refresh_after_rejection", "transport", "spin_frame", "jacobian",
+)  # fmt: skip
+#: Sources of ``W`` (``solver_options["jacobian"]``): the system's ``stiff_jacobian`` (the
+#: compiled engine's creep slopes, ``A_z = 0``) or forward differences of the right side.
+JACOBIAN_SOURCES = ("creep", "differences")
+#: DOP853 while not stiff, ROS34PW2 while stiff (:mod:`raildyn.integrate.switching`).
 AUTO = "auto"
 STABILIZATIONS = ("projection", "baumgarte", "none")
 
@@ -172,18 +191,20 @@ class _Recorder:
 
 
 def _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step):
-    if method not in METHODS and method != AUTO:
-        raise ParameterError("method", method, f"must be {AUTO!r} or one of {sorted(METHODS)}")
+    known = sorted(METHODS) + list(OWN_METHODS)
+    if method not in known and method != AUTO:
+        raise ParameterError("method", method, f"must be {AUTO!r} or one of {known}")
     if stabilization not in STABILIZATIONS:
         raise ParameterError("stabilization", stabilization, f"must be one of {STABILIZATIONS}")
     if not np.isfinite(t_end) or t_end <= t0:
         raise ParameterError("t_end", t_end, f"must be finite and > t0 = {t0}")
     if output_interval is not None and not output_interval > 0:
         raise ParameterError("output_interval", output_interval, "must be > 0 (s)")
-    if not rtol > 0:
-        raise ParameterError("rtol", rtol, "must be > 0")
-    if np.any(np.asarray(atol) <= 0):
-        raise ParameterError("atol", atol, "must be > 0")
+    if not (np.isfinite(rtol) and 0 < rtol < 1):
+        raise ParameterError("rtol", rtol, "must be > 0 and < 1")
+    atol_array = np.asarray(atol, dtype=float)
+    if np.any(~np.isfinite(atol_array)) or np.any(atol_array <= 0):
+        raise ParameterError("atol", atol, "must be finite and > 0")
     if not (np.isfinite(min_step) and min_step > 0):
         raise ParameterError("min_step", min_step, "must be a finite step > 0 (s)")
 
@@ -206,6 +227,7 @@ def simulate(
     max_steps: int = 10_000_000,
     min_step: float = 1e-9,
     auto_start: str = "DOP853",
+    solver_options: dict | None = None,
 ) -> SimulationResult:
     """Integrate the equations of motion from ``t0`` to ``t_end``.
 
@@ -219,9 +241,11 @@ def simulate(
     t_end, t0
         End and start times (s).
     method
-        ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``, ``"Radau"``, ``"BDF"``, or
-        ``"auto"``: DOP853 while its step is not limited by stability, Radau while it
-        is (braking to rest), see :mod:`raildyn.integrate.switching`.
+        ``"DOP853"`` (default), ``"RK45"``, ``"RK23"``, ``"Radau"``, ``"BDF"``
+        (scipy's), ``"ROS34PW2"``, ``"ROS3PW"`` (Rosenbrock-W,
+        :mod:`raildyn.integrate.rosenbrock`), or ``"auto"``: DOP853 while its step
+        is not limited by stability, ROS34PW2 while it is (braking to rest), see
+        :mod:`raildyn.integrate.switching`.
     rtol, atol
         Local error tolerances of the step-size control.
     max_step, first_step
@@ -241,12 +265,20 @@ def simulate(
     min_step
         Smallest step (s) a trial step rejected because the right-hand side failed
         (``ConstraintError``, ``ContactError``, non-finite values) is retried with;
-        below it the run fails.
+        below it the run fails. The own linearly implicit methods also fail when
+        their error test asks for a step below it.
     auto_start
         With ``method="auto"``: the method to start with, ``"DOP853"``, ``"Radau"``
         or ``"BDF"``
         (a run in pieces continues with the method the previous piece ended with,
         ``SimulationResult.final_method``).
+    solver_options
+        Options of the linearly implicit methods (``ROS34PW2``, ..., ``LIEX4``):
+        ``jacobian_max_age`` (accepted steps a ``W`` is reused, default 25),
+        ``refresh_after_rejection`` (5), ``transport`` (turn ``W`` with the bodies'
+        Euler parameters, ``True``) and ``spin_frame`` (step spinning bodies in a frame
+        turning with them, ``True``); see :mod:`raildyn.integrate.rosenbrock`. An
+        unknown key or a bad value is a ``ParameterError``.
 
     Raises
     ------
@@ -254,8 +286,10 @@ def simulate(
         With ``time``, ``cause`` and the partial ``results``.
     """
     _validate(method, stabilization, t0, t_end, output_interval, rtol, atol, min_step)
-    if auto_start not in ("DOP853", "Radau", "BDF"):
-        raise ParameterError("auto_start", auto_start, "must be 'DOP853', 'Radau' or 'BDF'")
+    solver_options = _checked_solver_options(solver_options)
+    starts = ("DOP853", "Radau", "BDF", *OWN_METHODS)
+    if auto_start not in starts:
+        raise ParameterError("auto_start", auto_start, f"must be one of {starts}")
     system._ready()
     if stabilization == "baumgarte" and system.baumgarte is None:
         raise ParameterError(
@@ -304,7 +338,7 @@ def simulate(
             projections=stats["projections"],
             max_position_violation=stats["max_pos"], max_velocity_violation=stats["max_vel"],
             wall_time=_time.perf_counter() - wall_start, method_switches=switches,
-            final_method=type(solver).__name__ if solver is not None else "",
+            final_method=_method_name(solver) if solver is not None else "",
         )  # fmt: skip
 
     t_now = t0
@@ -318,7 +352,8 @@ def simulate(
         recorder.add(t0, y0)
         next_out = 1 if out_times is not None else 0
         system.accept(t0, y0)
-        first_class = METHODS[auto_start] if method == AUTO else METHODS[method]
+        first_class = _solver_class(auto_start if method == AUTO else method, system,
+                                    solver_options)  # fmt: skip
         solver = _start_solver(first_class, fun, counter, t0, y0, t_end, first_step=first_step,
                                **options)  # fmt: skip
         g_old = [ev(t0, y0) for ev in events]
@@ -415,9 +450,10 @@ def simulate(
             if out_times is None:
                 recorder.add(t_new, y_new)
             if switch_to is not None and solver.status == "running":
-                solver = _start_solver(switch_to, fun, counter, t_new, y_new, t_end,
+                solver = _start_solver(_solver_class(switch_to, system, solver_options), fun,
+                                       counter, t_new, y_new, t_end,
                                        first_step=t_new - t_old, **options)  # fmt: skip
-                switches.append((t_new, switch_to.__name__))
+                switches.append((t_new, _method_name(solver)))
         system.baumgarte = saved_baumgarte
         return finish("completed", "reached t_end")
     except IntegrationError as err:
@@ -458,8 +494,68 @@ def _compiled_stabiliser(system, stabilization):
     return getattr(getattr(system, "evaluator", None), "stabilise", None)
 
 
+def _checked_solver_options(options) -> dict:
+    options = dict(options or {})
+    for key, value in options.items():
+        if key not in SOLVER_OPTIONS:
+            raise ParameterError("solver_options", key, f"must be one of {SOLVER_OPTIONS}")
+        if key in ("jacobian_max_age", "refresh_after_rejection") and not (
+            isinstance(value, int | np.integer) and value >= 1
+        ):
+            raise ParameterError(f"solver_options[{key!r}]", value, "must be an integer >= 1")
+        if key in ("transport", "spin_frame") and not isinstance(value, bool):
+            raise ParameterError(f"solver_options[{key!r}]", value, "must be True or False")
+        if key == "jacobian" and value not in JACOBIAN_SOURCES:
+            raise ParameterError(f"solver_options[{key!r}]", value,
+                                 f"must be one of {JACOBIAN_SOURCES}")  # fmt: skip
+    return options
+
+
+def _method_name(solver) -> str:
+    return solver.name if isinstance(solver, OneStepMethod) else type(solver).__name__
+
+
+def _solver_class(method, system, solver_options):
+    """The scipy solver class, or a factory of a Rosenbrock-W method on ``system``.
+
+    The own methods use the second-order structure of the state
+    (:class:`~raildyn.integrate.jacobian.SecondOrderJacobian`) and the Euler
+    parameters of every body for the transport of the Jacobian. ``W``: the
+    extrapolated Euler methods (LIEX3, LIEX4) take the system's
+    ``stiff_jacobian(t, y) -> (A_z, A_v)`` if it has one (the compiled engine's creep
+    slopes; on the reference case at 25 m/s LIEX4 then takes a third of the steps
+    with a quarter of the error, docs/multibody.md); the Rosenbrock-W methods form
+    ``W`` by differences, because their embedded error estimate is not reliable with
+    the creep ``W`` (ROS34PW2 at rtol 1e-5 took 86 ms steps and missed 24 % of the
+    peak). ``solver_options["jacobian"]`` (``"creep"`` or ``"differences"``) chooses.
+    """
+    if method in METHODS:
+        return METHODS[method]
+    options = dict(solver_options)
+    default = "creep" if method in EXTRAPOLATION_ORDERS else "differences"
+    source = options.pop("jacobian", default)
+    stiff = getattr(system, "stiff_jacobian", None) if source == "creep" else None
+    transport = options.pop("transport", True)
+    spin_frame = options.pop("spin_frame", True)
+    blocks = [system.coordinate_slice(b).start + 3 for b in system.bodies]
+    frame = SpinFrame(system.n_qs, blocks) if spin_frame else None
+
+    def factory(fun, t0, y0, t_bound, **kwargs):
+        jacobian = SecondOrderJacobian(fun, system.n_qs, stiff, blocks if transport else ())
+        cls = RosenbrockW if method in TABLEAUX else ExtrapolatedEuler
+        return cls(fun, t0, y0, t_bound, method, jacobian=jacobian, frame=frame, **options,
+                   **kwargs)  # fmt: skip
+
+    factory.__name__ = method
+    factory.takes_min_step = True  # the own methods also stop their error test at min_step
+    return factory
+
+
 def _reset_solver_state(solver, fun, t, y):
-    """Put the projected state into a scipy OdeSolver without restarting it."""
+    """Put the projected state into the solver without restarting it."""
+    if isinstance(solver, OneStepMethod):
+        solver.reset_state(t, y)
+        return
     solver.y = y
     if hasattr(solver, "f"):
         solver.f = fun(t, y)
@@ -475,6 +571,8 @@ def _start_solver(solver_class, fun, counter, t0, y0, t_end, *, first_step, min_
     the first step is set to a quarter of that trial step, and so on.
     """
     first_failure = None
+    if getattr(solver_class, "takes_min_step", False):
+        options = dict(options, min_step=min_step)
     while True:
         try:
             return solver_class(fun, t0, y0, t_end, first_step=first_step, **options)
@@ -514,6 +612,9 @@ def _retry_from(solver, fun, t, y, h):
     difference table to a shorter step before the exception, without storing
     that step, so the table is rebuilt at order 1 as at a start (its Jacobian kept).
     """
+    if isinstance(solver, OneStepMethod):
+        solver.retry_from(t, y, h)
+        return
     solver.t = t
     solver.y = y
     solver.h_abs = h
@@ -538,5 +639,7 @@ def _no_growth(solver):
     Applied to the explicit Runge-Kutta solvers, whose step size is a free
     attribute; BDF's is tied to its difference table and Radau's to its LU factors.
     """
-    if isinstance(solver, RK23 | RK45 | DOP853):
+    if isinstance(solver, OneStepMethod):
+        solver.limit_growth()
+    elif isinstance(solver, RK23 | RK45 | DOP853):
         solver.h_abs = min(solver.h_abs, abs(solver.t - solver.t_old))

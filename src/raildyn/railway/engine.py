@@ -1008,8 +1008,14 @@ class CompiledSystem:
         self._run(rhs_system, t, np.ascontiguousarray(y, dtype=float), self._dydt)
         return self._dydt.copy()
 
-    def stiff_jacobian(self, t, y) -> np.ndarray:
-        """The stiff part of ``d(dy/dt)/dy`` (:func:`creep_jacobian`), (n_y, n_y)."""
+    def stiff_jacobian(self, t, y) -> tuple[np.ndarray, np.ndarray]:
+        """``(A_z, A_v)``: the acceleration rows of :func:`creep_jacobian`.
+
+        With ``y = [z, v]``, ``z = [q, s]``, ``z' = v``, the stiff Jacobian is
+        ``[[0, I], [A_z, A_v]]``; the creep part has ``A_z = 0`` and ``A_v = X F' Xi``
+        (each (n_z, n_z)), the form :class:`raildyn.integrate.jacobian.SecondOrderJacobian`
+        takes.
+        """
         y = np.ascontiguousarray(y, dtype=float)
         out = np.empty((y.size, y.size))
         try:
@@ -1020,7 +1026,8 @@ class CompiledSystem:
             raise self._singular(t) from None
         if status != OK:
             self._raise(status, t, y[self.system.n_q : self.system.n_qs])
-        return out
+        n_z = self.system.n_qs
+        return out[n_z:, :n_z].copy(), out[n_z:, n_z:].copy()
 
     def stabilise(self, t, y, tolerance, max_iterations=20):
         """``(y_projected, max|C|, max|C_dot|, projected)`` (see :func:`stabilise_system`);

@@ -447,7 +447,11 @@ def test_stiff_jacobian_has_the_creep_modes_of_the_full_jacobian(speed):
     model = wheelset_in_bogie(constant_speed=speed)
     system = model.system
     y = model.initial_state(speed, lateral_shift=0.001)
-    approximate = system.stiff_jacobian(0.0, y)
+    a_z, a_v = system.stiff_jacobian(0.0, y)
+    n_z = system.n_qs
+    approximate = np.zeros((y.size, y.size))
+    approximate[:n_z, n_z:] = np.eye(n_z)
+    approximate[n_z:, :n_z], approximate[n_z:, n_z:] = a_z, a_v
     full = np.empty((y.size, y.size))
     for j in range(y.size):
         h = 1e-7 * max(1.0, abs(y[j]))

@@ -98,6 +98,23 @@ def _simulate(model, scenario, t_end: float, settings: Settings):
     return simulate(model, scenario, t_end, output_interval=settings.output_interval)
 
 
+def _until_flange_contact(model, scenario, t_end: float, settings: Settings):
+    """``(results, flange_time)``: the run, or its results up to a flange reaching the rail.
+
+    Every run ends when a wheel's flange passes through its rail
+    (:mod:`raildyn.railway.penetration`); above the critical speed that is where the
+    hunting takes the wheelset. ``flange_time`` (s) is ``None`` if it does not happen.
+    """
+    from raildyn.errors import IntegrationError
+
+    try:
+        return _simulate(model, scenario, t_end, settings), None
+    except IntegrationError as error:
+        if error.results is None or "flange passes through the rail" not in str(error):
+            raise
+        return error.results, float(error.time)
+
+
 def _plot(series: list[tuple[Any, str, str, str | None]], x: str, ylabel: str, out: Path,
           title: str, scale: float = 1.0) -> Path:  # fmt: skip
     """Lines ``(results, variable, label, contact)`` against ``distance`` or ``time``."""
@@ -172,12 +189,26 @@ def _constant_speed_case(name, speed, out, settings, t_end, figure_numbers) -> C
 
     kink = reference_disturbance()
     case = CaseResult(name, f"Constant speed {speed:g} m/s after a 5 mm lateral kink")
-    results = _simulate(_model(), ConstantSpeed(speed, kink), t_end, settings)
+    results, flange_time = _until_flange_contact(
+        _model(), ConstantSpeed(speed, kink), t_end, settings
+    )
     case.simulated_time = float(results.time[-1])
+    tag = f"{int(speed)}ms"
+    if flange_time is not None:
+        # Hunting above the critical speed grows until the flange reaches the rail; with
+        # one contact point per wheel the run ends there (the flange-contact issue).
+        case.quantities[f"flange_contact_time_{tag}_s"] = Quantity(
+            flange_time, "s", "the hunting reaches the flange: the run ends there"
+        )
+        case.notes.append(
+            f"The hunting grows until the flange reaches the rail at t = {flange_time:.3f} s; "
+            "the model has one contact point per wheel, so the run ends there and the "
+            "quantities are of the motion before it."
+        )
+        t_end = min(t_end, flange_time)
     tfr = _tfr_run(speed, kink, t_end, settings)
     found = _oscillation(results, kink, speed)
     tfr_found = _oscillation(tfr, kink, speed)
-    tag = f"{int(speed)}ms"
     case.quantities[f"frequency_{tag}_hz"] = Quantity(found["frequency"], "Hz")
     case.quantities[f"damping_ratio_{tag}"] = Quantity(found["damping ratio"], "-")
     case.quantities[f"wavelength_{tag}_m"] = Quantity(found["wavelength"], "m")

@@ -247,9 +247,11 @@ def two_wheelset_model(speed):
     )
 
 
-def target_run(model, speed, duration, method, wheelset="wheelset"):
+def target_run(model, speed, duration, method, wheelset="wheelset", rtol=1e-6):
     """A target run and its ``error_of_peak`` against DOP853 at rtol 1e-10, atol 1e-12."""
-    figures, t, lateral = run(model, speed, duration, method=method, wheelset=wheelset)
+    figures, t, lateral = run(
+        model, speed, duration, method=method, rtol=rtol, atol=rtol / 100, wheelset=wheelset
+    )
     _, t_ref, lat_ref = run(model, speed, duration, rtol=1e-10, atol=1e-12, wheelset=wheelset)
     common = t <= t_ref[-1]  # both runs end at the flange event if it comes
     peak = float(np.max(np.abs(lat_ref)))
@@ -259,7 +261,7 @@ def target_run(model, speed, duration, method, wheelset="wheelset"):
     return figures
 
 
-def targets(figures, scale, method):
+def targets(figures, scale, method, rtol=1e-6):
     """Calibration, RHS timing and the two target runs of the engine issue."""
     figures["calibration_solve63_us"] = calibration_solve63_us()
     print(f"calibration: dense 63 x 63 numpy solve {figures['calibration_solve63_us']:.1f} us")
@@ -273,12 +275,14 @@ def targets(figures, scale, method):
         f"{r['max_relative_difference']:.1e}"
     )
     print(f"reference case, 25 m/s with the bump, {method}:")
-    figures["reference_25"] = target_run(model_at(25.0), 25.0, 30.0 * scale, method)
+    figures["reference_25"] = target_run(model_at(25.0), 25.0, 30.0 * scale, method, rtol=rtol)
     case = figures["reference_25"]
     print(f"  {_line(case)}; error {case['error_of_peak']:.1e} of the peak")
     print(f"two wheelsets in one frame, 25 m/s with the bump, {method}:")
     model = two_wheelset_model(25.0)
-    figures["two_wheelsets"] = target_run(model, 25.0, 30.0 * scale, method, "wheelset_1")
+    figures["two_wheelsets"] = target_run(
+        model, 25.0, 30.0 * scale, method, "wheelset_1", rtol=rtol
+    )
     case = figures["two_wheelsets"]
     print(f"  {_line(case)}; error {case['error_of_peak']:.1e} of the peak")
 
@@ -288,6 +292,7 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="shorter runs (smoke test)")
     parser.add_argument("--targets", action="store_true", help="only the target runs")
     parser.add_argument("--method", default="DOP853", help="integrator of the target runs")
+    parser.add_argument("--rtol", type=float, default=1e-6, help="its rtol (atol = rtol/100)")
     args = parser.parse_args(argv)
     scale = 0.1 if args.quick else 1.0
     figures = {}
@@ -295,7 +300,7 @@ def main(argv=None):
         previous = RESULTS_DIR / "dynamics.json"
         if previous.exists():
             figures = {k: v for k, v in json.loads(previous.read_text()).items() if k != "machine"}
-    targets(figures, scale, args.method)
+    targets(figures, scale, args.method, args.rtol)
     if args.targets:
         if not args.quick:
             write_results("dynamics", figures)

@@ -10,7 +10,8 @@ displacement against DOP853 at rtol 1e-10 as a fraction of its peak, the wavelen
 against Klingel's. Also ``calibration_solve63_us``. Writes
 ``benchmarks/results/free_wheelset.json``.
 
-Run: ``python benchmarks/bench_free_wheelset.py [METHOD ...]``.
+Run: ``python benchmarks/bench_free_wheelset.py [METHOD[:RTOL] ...]`` (rtol default 1e-6,
+atol = rtol / 100).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _timing import calibration_solve63_us, write_results
 
 from raildyn.integrate.solver import simulate
+from raildyn.railway.penetration import penetration_check
 from raildyn.railway.vehicles.free_wheelset import free_wheelset
 
 SPEED = 20.0
@@ -41,9 +43,10 @@ def wavelength(x, lateral):
 
 
 def one_run(model, y0, method, rtol, atol):
+    check = penetration_check(model.system)  # as every raildyn run
     cpu = time.process_time()
     result = simulate(model.system, y0, DURATION, method=method, rtol=rtol, atol=atol,
-                      output_interval=0.002)  # fmt: skip
+                      output_interval=0.002, events=[check.event])  # fmt: skip
     cpu = time.process_time() - cpu
     ws = model.coordinates()
     return result, cpu, result.y[:, ws.start + 1], result.y[:, ws.start]
@@ -65,10 +68,14 @@ def main(argv=None):
         f"{figures['reference_wavelength_m']:.3f} m, peak {peak * 1e3:.3f} mm"
     )
     runs = {}
-    for method in methods:
-        result, cpu, lateral, x = one_run(model, y0, method, 1e-6, 1e-8)
+    for spec in methods:
+        method, _, rtol = spec.partition(":")
+        rtol = float(rtol or 1e-6)
+        result, cpu, lateral, x = one_run(model, y0, method, rtol, rtol / 100)
         error = float(np.max(np.abs(lateral - np.interp(result.t, reference.t, lat_ref))))
-        runs[method] = {
+        runs[spec] = {
+            "method": method,
+            "rtol": rtol,
             "status": result.status,
             "cpu_ms_per_simulated_s": 1e3 * cpu / float(result.t[-1]),
             "steps": result.steps,
@@ -76,9 +83,9 @@ def main(argv=None):
             "error_of_peak": error / peak,
             "wavelength_m": wavelength(x, lateral),
         }
-        r = runs[method]
+        r = runs[spec]
         print(
-            f"  {method}: {r['cpu_ms_per_simulated_s']:.1f} ms CPU per simulated s, steps "
+            f"  {spec}: {r['cpu_ms_per_simulated_s']:.1f} ms CPU per simulated s, steps "
             f"{r['steps']}, RHS {r['rhs_evaluations']}, error {r['error_of_peak']:.1e} of the "
             f"peak, wavelength {r['wavelength_m']:.3f} m"
         )

@@ -15,9 +15,9 @@ Method
     the transformed form ``u = Gamma k`` without matrix-vector products (Hairer &
     Wanner, eq. IV.7.25).
 
-Tableaux (:data:`TABLEAUX`), all from J. Rang and L. Angermann, *New Rosenbrock
-W-methods of order 3 for partial differential algebraic equations of index 1*, BIT
-45 (2005) 761-787
+Tableaux (:data:`TABLEAUX`)
+    All from J. Rang and L. Angermann, *New Rosenbrock W-methods of order 3 for
+    partial differential algebraic equations of index 1*, BIT 45 (2005) 761-787.
     ``ROS34PW2``: 4 stages, order 3 (also as a W-method, measured in the tests),
     embedded order 2, stiffly accurate, L-stable. ``ROS3PW``: 3 stages, order 3 with
     the exact Jacobian, 2 with an approximate ``W`` (measured), A-stable.

@@ -1,7 +1,8 @@
 """Linearly implicit Euler with extrapolation (raildyn's own solver contract).
 
 Method (Deuflhard 1985; Hairer & Wanner, *Solving ODEs II*, sec. IV.9)
-    The scheme at the basis of SEULEX and LIMEX. For ``j = 1 .. K`` the step ``H`` is divided into ``n_j = j`` substeps
+    The scheme at the basis of SEULEX and LIMEX. For ``j = 1 .. K`` the step ``H`` is
+    divided into ``n_j = j`` substeps
     ``h = H / n_j`` of the linearly implicit Euler method::
 
         (I / h - W) (y_{m+1} - y_m) = f(t_m, y_m) + h f_t,

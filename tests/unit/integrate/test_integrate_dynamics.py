@@ -147,3 +147,24 @@ def test_wheel_lock_event_under_constant_brake_torque():
                       events=[lock])  # fmt: skip
     assert result.status == "event"
     assert result.events[-1][1] == pytest.approx(58.0 * 112.0 / 5000.0, rel=1e-8)
+
+
+def test_compound_pendulum_compiled_equals_python_path():
+    """The compiled engine gives the Python path's accelerations and multipliers (1e-10),
+    and the released pendulum's angular acceleration m g d sin(phi) / (I_y + m d^2)."""
+    from raildyn.railway.engine import CompiledSystem, compile_system
+
+    _, compiled = _compound_pendulum(0.4, 0.3)
+    _, generic = _compound_pendulum(0.4, 0.3)
+    compile_system(compiled)
+    assert isinstance(compiled.evaluator, CompiledSystem)
+    q0, s0 = compiled.initial_state()
+    y0 = compiled.pack(q0, s0, np.zeros(7), np.zeros(0))
+    a, b = compiled.rhs(0.0, y0), generic.rhs(0.0, y0)
+    assert np.max(np.abs(a - b)) <= 1e-10 * np.max(np.abs(b))
+    lam_c = compiled.solve(0.0, q0, s0, np.zeros(7), np.zeros(0))[2]
+    lam_g = generic.solve(0.0, q0, s0, np.zeros(7), np.zeros(0))[2]
+    assert np.max(np.abs(lam_c - lam_g)) <= 1e-10 * np.max(np.abs(lam_g))
+    omega_bar_dot = 2.0 * g_bar_mat(q0[3:7]) @ a[7 + 3 : 7 + 7]
+    expected = 2.0 * GRAVITY * 0.4 * np.sin(0.3) / (0.2 + 2.0 * 0.4**2)
+    assert abs(omega_bar_dot[1]) == pytest.approx(expected, rel=1e-9)

@@ -24,6 +24,7 @@ from raildyn.multibody.constraints import PointOnSurface
 from raildyn.multibody.forces import Gravity, LinearSpringDamper
 from raildyn.multibody.kernels import g_bar_mat
 from raildyn.multibody.rotations import rotation_matrix
+from raildyn.multibody.surfaces import Arc
 from raildyn.multibody.system import MultibodySystem
 
 NO_ERROR_CONTROL = {"rtol": 0.5, "atol": 1e9}  # every attempt accepted: fixed steps
@@ -150,14 +151,7 @@ def _damped_circle_pendulum(damping):
     damper along x to the ground: m rho s'' = -m g s - c rho s' for small s."""
     rho, mass = 1.2, 0.7
 
-    def circle(s):
-        a = s[0]
-        return (
-            rho * np.array([np.sin(a), 0.0, -np.cos(a)]),
-            rho * np.array([[np.cos(a)], [0.0], [np.sin(a)]]),
-            rho * np.array([-np.sin(a), 0.0, np.cos(a)]).reshape(3, 1, 1),
-        )
-
+    circle = Arc(rho)  # x(s) = rho [sin s, 0, -cos s]
     body = RigidBody("bob", mass, [0.01, 0.01, 0.01])
     s0 = 1e-3
     on_circle = PointOnSurface(body, [0, 0, 0], circle, 1, initial_parameters=[s0])

@@ -1,10 +1,11 @@
 """The compiled engine on the analytical test systems, against the Python object path.
 
-Free rigid body (energy and angular momentum), compound pendulum (spherical joint and
-rotation locks), a pendulum through a surface parameter on an analytic arc
+Free rigid body (energy and angular momentum), a pendulum through a surface parameter
+on an analytic arc
 (:mod:`raildyn.multibody.surfaces`): the engine must give the Python path's
 accelerations and multipliers to 1e-10 relative, and the physics (periods,
-invariants) must come out of the compiled runs.
+invariants) must come out of the compiled runs. The compound pendulum's comparison is
+in ``tests/unit/integrate/test_integrate_dynamics.py`` beside its other tests.
 """
 
 from __future__ import annotations
@@ -17,10 +18,10 @@ from raildyn.integrate.events import Event
 from raildyn.integrate.initial import consistent_initial_state
 from raildyn.integrate.solver import simulate
 from raildyn.multibody.bodies import RigidBody
-from raildyn.multibody.constraints import PointOnSurface, RotationLock, SphericalJoint
+from raildyn.multibody.constraints import PointOnSurface
 from raildyn.multibody.forces import Gravity
 from raildyn.multibody.kernels import g_bar_mat
-from raildyn.multibody.rotations import from_axis_angle, rotation_matrix
+from raildyn.multibody.rotations import rotation_matrix
 from raildyn.multibody.surfaces import Arc, Plane, Torus
 from raildyn.multibody.system import MultibodySystem
 from raildyn.railway.engine import CompiledSystem, compile_system
@@ -65,32 +66,6 @@ def test_free_body_compiled_conserves_energy_and_momentum():
     assert np.max(np.linalg.norm(momentum - momentum[0], axis=1)) < 1e-8 * np.linalg.norm(
         momentum[0]
     )
-
-
-def _compound_pendulum():
-    body = RigidBody("rod", 2.0, [0.15, 0.2, 0.1])
-    pivot = np.array([0.0, 0.0, 0.4])
-    theta = from_axis_angle([0.0, 1.0, 0.0], 0.3)
-    body.initial_position = -rotation_matrix(theta) @ pivot
-    body.initial_orientation = theta
-    constraints = [
-        SphericalJoint(body, pivot, [0.0, 0.0, 0.0]),
-        RotationLock(body, [0, 1, 0], [1, 0, 0], name="revolute.x"),
-        RotationLock(body, [0, 1, 0], [0, 0, 1], name="revolute.z"),
-    ]
-    return MultibodySystem([body], constraints, [Gravity(body)])
-
-
-def test_compound_pendulum_compiled_equals_python_path():
-    compiled, generic = _pair(_compound_pendulum)
-    q0, s0 = compiled.initial_state()
-    y0 = compiled.pack(q0, s0, np.zeros(7), np.zeros(0))
-    _equal(compiled, generic, y0)
-    # released at 0.3 rad: the angular acceleration is m g d sin(phi) / (I_y + m d^2)
-    rates = compiled.rhs(0.0, y0)
-    omega_bar_dot = 2.0 * g_bar_mat(q0[3:7]) @ rates[7 + 3 : 7 + 7]
-    expected = 2.0 * GRAVITY * 0.4 * np.sin(0.3) / (0.2 + 2.0 * 0.4**2)
-    assert abs(omega_bar_dot[1]) == pytest.approx(expected, rel=1e-9)
 
 
 RHO, PHI0 = 1.2, 0.01

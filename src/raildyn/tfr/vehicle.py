@@ -49,6 +49,16 @@ The creep forces depend on the loads, so the split is solved by a fixed-point st
 a secant step (``LOAD_PASSES``). The normal forces are ``Q_s / cos d_s``.
 ``load_transfer=False`` keeps the static loads of level, straight track on both wheels
 (the reference TFR model's).
+
+A lateral track irregularity ``y_t(s)`` (``track_lateral``, both rails together) turns
+each wheelset's contact variables into ones relative to the rails at its station
+``s_w``: the shift ``y - y_t``, the yaw ``psi - y_t'`` and the lateral velocity
+``y' - V y_t'``, which drives its roll rate ``phi_w' = (d phi_w / dy) (y' - V y_t')``
+(a rail laid at a small angle ``a`` carries a wheelset running along it without roll
+rate). In ``xi_y`` the ``y_t'`` of the yaw and of the velocity cancel, so the creepages
+of the rails' rolling keep the absolute ``V psi - y'``; only the roll-rate term and the
+tables' shift change. ``y_t'`` is the central difference of ``track_lateral`` over
+``TRACK_SLOPE_STEP``.
 """
 
 from __future__ import annotations
@@ -72,6 +82,10 @@ from raildyn.vehicle import description as vd
 FULL = ("longitudinal", "lateral", "vertical", "roll", "pitch", "yaw")
 BODY_DOF = ("lateral", "vertical", "roll", "pitch", "yaw")
 WHEELSET_DOF = ("lateral", "yaw")
+TRACK_SLOPE_STEP = 1.0e-3
+"""Step (m) of the central difference giving the slope of ``track_lateral``: exact on
+each piece of a piecewise-linear irregularity, and within ``h^2 / 6`` times its third
+derivative for a smooth one."""
 _SIGMA = np.array([-1.0, 1.0])  # right, left
 
 _I = CHANNEL_INDEX
@@ -218,10 +232,13 @@ class TFRVehicle:
         return state
 
     # ------------------------------------------------------------ kinematics
-    def full_displacements(self, q: np.ndarray, qd: np.ndarray, shifts: np.ndarray):
+    def full_displacements(self, q: np.ndarray, qd: np.ndarray, shifts: np.ndarray,
+                           shift_rates: np.ndarray | None = None):  # fmt: skip
         """``(u, u')`` of every frame ``(n_frames, 6)``, wheelset roll from the tables.
 
-        ``shifts``: each wheelset's lateral shift relative to the track (m), in order.
+        ``shifts``: each wheelset's lateral shift relative to the track (m), in order;
+        ``shift_rates`` its rate (m/s, default: the absolute lateral velocity, right
+        without a track irregularity), which drives the roll rate.
         Returns also the wheelsets' table values and slopes.
         """
         n_frames = self.centres.shape[0]
@@ -242,8 +259,9 @@ class TFRVehicle:
                 w += 1
                 continue
             value, slope = self.tables[b.name].evaluate(shifts[w], clamp=True)
+            rate = ud[k, 1] if shift_rates is None else shift_rates[w]
             u[k, 3] = value[_ROLL]
-            ud[k, 3] = slope[_ROLL] * ud[k, 1]
+            ud[k, 3] = slope[_ROLL] * rate
             values.append((value, slope))
             w += 1
         return u, ud, values
@@ -392,20 +410,36 @@ class TFRVehicle:
         its vertical equilibrium (:meth:`wheelset_support`), no contact needed."""
         n = self.n_dof
         q, qd, s = state[:n], state[n : 2 * n], float(state[2 * n])
-        u, ud, _ = self.full_displacements(q, qd, self._shifts(q, s))
+        shifts, _, rates = self._relative_contact_motion(q, qd, s, speed)
+        u, ud, _ = self.full_displacements(q, qd, shifts, rates)
         forces, moments, poses = self._suspension_loads(u, ud, s, speed)
         frames = [k for k, b in enumerate(self.bodies) if b.is_wheelset]
         return np.array([self.wheelset_support(k, forces, moments, qd, poses, speed)[0]
                          for k in frames])  # fmt: skip
 
+    def track_alignment(self, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(y_t, y_t')`` of the lateral track irregularity at every wheelset's station
+        ``s + x_w`` (m, rad): zeros without ``track_lateral``; the slope by central
+        differences over ``TRACK_SLOPE_STEP`` (m)."""
+        n = len(self.wheelsets)
+        if self.track_lateral is None:
+            return np.zeros(n), np.zeros(n)
+        f, h = self.track_lateral, TRACK_SLOPE_STEP
+        at = [s + b.offset for b in self.wheelsets]
+        value = np.array([float(f(x)) for x in at])
+        slope = np.array([(float(f(x + h)) - float(f(x - h))) / (2.0 * h) for x in at])
+        return value, slope
+
     def _shifts(self, q: np.ndarray, s: float) -> np.ndarray:
-        out = []
-        for b in self.wheelsets:
-            y = q[b.first]
-            if self.track_lateral is not None:
-                y -= float(self.track_lateral(s + b.offset))
-            out.append(y)
-        return np.array(out)
+        firsts = [b.first for b in self.wheelsets]
+        return q[firsts] - self.track_alignment(s)[0]
+
+    def _relative_contact_motion(self, q, qd, s, speed):
+        """Each wheelset's ``(shift, yaw, lateral velocity)`` relative to the rails at its
+        station (m, rad, m/s): the absolute ones less ``(y_t, y_t', V y_t')``."""
+        value, slope = self.track_alignment(s)
+        firsts = np.array([b.first for b in self.wheelsets], dtype=int)
+        return q[firsts] - value, q[firsts + 1] - slope, qd[firsts] - speed * slope
 
     def contacts(self, state: np.ndarray, speed: float) -> list[WheelsetContact]:
         """The contact quantities of every wheelset at ``state`` and ``speed`` (m/s)."""
@@ -416,8 +450,8 @@ class TFRVehicle:
         """``(q'', contacts)`` at ``state`` and forward ``speed`` (m/s)."""
         n = self.n_dof
         q, qd, s = state[:n], state[n : 2 * n], float(state[2 * n])
-        shifts = self._shifts(q, s)
-        u, ud, values = self.full_displacements(q, qd, shifts)
+        shifts, yaws, rates = self._relative_contact_motion(q, qd, s, speed)
+        u, ud, values = self.full_displacements(q, qd, shifts, rates)
         forces, moments, poses = self._suspension_loads(u, ud, s, speed)
         a_u = unbalanced_acceleration(speed, poses.curvature, poses.cant)
         g_n = GRAVITY * np.cos(poses.cant) - speed**2 * poses.curvature * np.sin(poses.cant)
@@ -437,7 +471,7 @@ class TFRVehicle:
             if b.is_wheelset:
                 if with_contact:
                     value, slope = values[w]
-                    psi, vy, vpsi = q[b.first + 1], qd[b.first], qd[b.first + 1]
+                    psi, vy, vpsi = yaws[w], rates[w], qd[b.first + 1]
                     support = self.wheelset_support(k, forces, moments, qd, poses, speed)
                     c = self.wheelset_contact(
                         b, value, slope, shifts[w], psi, vy, vpsi, speed, poses.curvature[k],
@@ -472,12 +506,9 @@ class TFRVehicle:
     # ------------------------------------------------------------ compiled path
     def compiled(self) -> bool:
         """Whether :meth:`fast_rhs` uses the compiled kernels (Kalker linear or Polach, no
-        anti-roll bar, no track irregularity); else it is :meth:`rhs`."""
-        return (
-            isinstance(self.creep, KalkerLinear | PolachFast)
-            and self.torsion.frame_i.size == 0
-            and self.track_lateral is None
-        )
+        anti-roll bar; a ``track_lateral`` irregularity is evaluated in Python, three
+        calls per wheelset and evaluation); else it is :meth:`rhs`."""
+        return isinstance(self.creep, KalkerLinear | PolachFast) and self.torsion.frame_i.size == 0
 
     def fast_rhs(self, speed: SpeedProfile):
         """``f(t, x)`` for :func:`scipy.integrate.solve_ivp`: the compiled kernels of
@@ -500,6 +531,7 @@ class TFRVehicle:
         shifts = np.empty(len(wheelset_frames))
         wheelset_ints = arrays["wheelset_ints"]
         firsts = wheelset_ints[:, 1]
+        irregular = self.track_lateral is not None
         roll = vk.ROLL
         constant = speed.constant if speed.is_constant else None
         straight = self.frames.straight
@@ -519,14 +551,21 @@ class TFRVehicle:
                     self.frames.poses_into(at, rot[k], origin[k], jets[k])
             # The tables first (the wheelsets' roll enters the suspension), then the
             # suspension, then the contacts with the loads the suspension leaves.
-            shifts[:] = x[firsts]
+            relative = x
+            if irregular:  # the wheelsets' contact variables relative to the rails
+                value, slope = self.track_alignment(s)
+                relative = x.copy()
+                relative[firsts] -= value
+                relative[firsts + 1] -= slope
+                relative[n + firsts] -= v * slope
+            shifts[:] = relative[firsts]
             vk.tables_kernel(
                 arrays["breaks"], arrays["coefficients"], arrays["table_slices"], shifts,
                 values, slopes,
             )  # fmt: skip
             for w, k in enumerate(wheelset_frames):
                 u[k, 3] = values[w, roll]
-                ud[k, 3] = slopes[w, roll] * x[n + firsts[w]]
+                ud[k, 3] = slopes[w, roll] * relative[n + firsts[w]]
             forces = np.zeros((n_frames, 3))
             moments = np.zeros((n_frames, 3))
             vk.suspension_kernel(
@@ -534,8 +573,8 @@ class TFRVehicle:
                 origin, has_track, v, h, forces, moments,
             )  # fmt: skip
             vk.contacts_kernel(
-                x, n, v, wheelset_ints, arrays["body_reals"], jets[0], forces, moments, values,
-                slopes, arrays["wheelset_parameters"], self.gyroscopic, contact,
+                relative, n, v, wheelset_ints, arrays["body_reals"], jets[0], forces, moments,
+                values, slopes, arrays["wheelset_parameters"], self.gyroscopic, contact,
             )  # fmt: skip
             out = np.empty_like(x)
             out[:n] = x[n : 2 * n]

@@ -94,8 +94,13 @@ def kernel_parameters(model) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def tfr_rhs_kernel(state, speed, track_lateral, breaks, coefficients, p, out):
-    """Write ``d/dt [q, q', x]`` into ``out``; return the lateral shift used (m)."""
+def tfr_rhs_kernel(state, speed, track_lateral, track_slope, breaks, coefficients, p, out):
+    """Write ``d/dt [q, q', x]`` into ``out``; return the lateral shift used (m).
+
+    ``track_lateral`` (m), ``track_slope`` (-): the track's lateral displacement and its
+    slope at the wheelset; the contact takes the yaw and lateral velocity relative to
+    the rails (``psi - y_t'``, ``y' - V y_t'``: the roll rate follows the shift's rate).
+    """
     n_dof = 5
     shift = state[0] - track_lateral
     psi_w = state[1]
@@ -104,7 +109,8 @@ def tfr_rhs_kernel(state, speed, track_lateral, breaks, coefficients, p, out):
     omega = speed / p[P_R0]
     # the wheelset's contact forces: the generic TFR vehicle's kernel on straight track
     contact = np.empty(4)
-    wheelset_kernel(breaks, coefficients, shift, psi_w, vy_w, vpsi_w, speed, 0.0,
+    wheelset_kernel(breaks, coefficients, shift, psi_w - track_slope,
+                    vy_w - speed * track_slope, vpsi_w, speed, 0.0,
                     p[_CONTACT_PARAMETERS], contact)  # fmt: skip
     lateral_total, yaw_moment, roll, roll_rate = contact[0], contact[1], contact[2], contact[3]
     b2 = p[P_B] * p[P_B]

@@ -89,6 +89,24 @@ class ContactOutput:
     wheelset_roll_rate: float
 
 
+TRACK_SLOPE_STEP = 1.0e-3
+"""Step (m) of the central difference giving a track displacement's slope."""
+
+
+def track_lateral_and_slope(track_lateral, x: float) -> tuple[float, float]:
+    """``(y_t, y_t')`` (m, -) of ``track_lateral`` (a callable ``x -> y_t``, or ``None``)
+    at ``x`` (m); the slope from its ``slope(x)`` method where it has one and that gives
+    a number, else by central differences over :data:`TRACK_SLOPE_STEP`."""
+    if track_lateral is None:
+        return 0.0, 0.0
+    slope_of = getattr(track_lateral, "slope", None)
+    slope = slope_of(x) if callable(slope_of) else None
+    if slope is None:
+        h = TRACK_SLOPE_STEP
+        slope = (float(track_lateral(x + h)) - float(track_lateral(x - h))) / (2.0 * h)
+    return float(track_lateral(x)), float(slope)
+
+
 @dataclass(frozen=True, eq=False)
 class TFRModel:
     """Wheelset in a bogie frame, TFR formulation, contact data from a table.
@@ -155,6 +173,7 @@ class TFRModel:
         speed: float,
         track_lateral: float = 0.0,
         clamp: bool = False,
+        track_slope: float = 0.0,
     ) -> ContactOutput:
         """Creepages and creep forces at both wheels for one state.
 
@@ -169,6 +188,8 @@ class TFRModel:
         clamp
             Extrapolate the table instead of raising outside it (see
             :meth:`~raildyn.tfr.tables.ContactTable.evaluate`).
+        track_slope
+            Slope ``y_t'`` of the track's lateral displacement at the wheelset (-).
         """
         y_w, psi_w = state[0], state[1]
         vy_w, vpsi_w = state[N_DOF], state[N_DOF + 1]
@@ -179,10 +200,11 @@ class TFRModel:
         angle = value[[_I["contact_angle_right"], _I["contact_angle_left"]]]
         arm = value[[_I["contact_lateral_right"], _I["contact_lateral_left"]]]
         roll = value[_I["roll"]]
-        # The rail does not move laterally, so the roll rate follows the absolute
-        # lateral velocity only through the shift relative to the track; the track
-        # displacement is static here (no moving irregularity).
-        roll_rate = slope[_I["roll"]] * vy_w
+        # The roll follows the shift relative to the rails, so its rate follows the
+        # shift's rate y' - V y_t' (the wheelset runs over a displacement fixed in
+        # space). In xi_y the relative yaw psi - y_t' and velocity y' - V y_t' leave
+        # the absolute V psi - y': the rails do not move.
+        roll_rate = slope[_I["roll"]] * (vy_w - speed * track_slope)
         spin_rate = speed / r0  # wheelset angular speed about its axle (no spin perturbation)
         cos_d = np.cos(angle)
         longitudinal = (radius - r0) / r0 + _SIGMA * arm * vpsi_w / speed
@@ -284,8 +306,8 @@ class TFRModel:
     ) -> np.ndarray:
         """Time derivative of ``[q, q', x]`` for :func:`scipy.integrate.solve_ivp`."""
         v = speed(time)
-        y_track = 0.0 if track_lateral is None else float(track_lateral(state[DISTANCE]))
-        contact = self.contact(state, v, y_track, clamp=True)
+        y_track, slope = track_lateral_and_slope(track_lateral, state[DISTANCE])
+        contact = self.contact(state, v, y_track, clamp=True, track_slope=slope)
         forces = self.generalized_forces(contact, state, v)
         acc = forces / np.diag(self.mass_matrix())
         if self.frame_fixed:

@@ -16,7 +16,7 @@ from raildyn.errors import ParameterError, require_positive
 from raildyn.railway.irregularities import lateral_displacement
 from raildyn.results.dataset import Failure, Results
 from raildyn.tfr.kernels import P_CREEP, kernel_parameters, tfr_rhs_kernel
-from raildyn.tfr.model import DISTANCE, N_DOF, TFRModel
+from raildyn.tfr.model import DISTANCE, N_DOF, TFRModel, track_lateral_and_slope
 from raildyn.tfr.speed import as_speed_profile
 from raildyn.tfr.tables import CHANNEL_INDEX
 
@@ -48,18 +48,34 @@ def track_alignment(disturbance) -> Callable[[float], float] | None:
         return mean
     if not callable(disturbance):
         raise ParameterError("disturbance", disturbance, "must be callable x -> lateral (m)")
-    return lambda x: float(np.asarray(disturbance(x)))
+    return _Alignment(disturbance)
 
 
-def _compiled_alignment(disturbance, alignment) -> Callable[[float], float]:
-    """Track lateral displacement against distance, compiled for irregularity objects."""
+class _Alignment:
+    """A track displacement ``x -> d`` (m) with its slope ``d'`` (-): the closed form of an
+    irregularity object (its ``parameters``), else ``None`` (central differences,
+    :func:`raildyn.tfr.model.track_lateral_and_slope`)."""
+
+    def __init__(self, disturbance):
+        self._disturbance = disturbance
+        rows_of = getattr(disturbance, "parameters", None)
+        self._rows = rows_of() if callable(rows_of) else None
+
+    def __call__(self, x: float) -> float:
+        return float(np.asarray(self._disturbance(x)))
+
+    def slope(self, x: float) -> float | None:
+        return None if self._rows is None else float(lateral_displacement(self._rows, x)[1])
+
+
+def _compiled_alignment(disturbance, alignment) -> Callable[[float], tuple[float, float]]:
+    """Track lateral displacement and its slope against distance: the compiled closed
+    forms for irregularity objects, else central differences of ``alignment``."""
     rows_of = getattr(disturbance, "parameters", None)
     if disturbance is not None and rows_of is not None:
         rows = rows_of()
-        return lambda x: lateral_displacement(rows, x)[0]
-    if alignment is not None:
-        return alignment
-    return lambda x: 0.0
+        return lambda x: lateral_displacement(rows, x)[:2]
+    return lambda x: track_lateral_and_slope(alignment, x)
 
 
 def _right_hand_side(model: TFRModel, profile, disturbance, alignment):
@@ -72,10 +88,10 @@ def _right_hand_side(model: TFRModel, profile, disturbance, alignment):
     constant = profile.constant if profile.is_constant else None
 
     def rhs(t: float, x: np.ndarray) -> np.ndarray:
-        y_track = track(x[DISTANCE])
+        y_track, slope = track(x[DISTANCE])
         out = np.empty_like(x)
         v = constant if constant is not None else profile(t)
-        tfr_rhs_kernel(x, v, y_track, breaks, coefficients, parameters, out)
+        tfr_rhs_kernel(x, v, y_track, slope, breaks, coefficients, parameters, out)
         return out
 
     return rhs
@@ -154,7 +170,7 @@ def simulate_tfr(
     track = _compiled_alignment(disturbance, alignment)
 
     def leaves_table(t: float, x: np.ndarray) -> float:
-        shift = x[0] - track(x[DISTANCE])
+        shift = x[0] - track(x[DISTANCE])[0]
         return min(shift - lo, hi - shift)
 
     leaves_table.terminal = True
@@ -172,7 +188,7 @@ def simulate_tfr(
     if sol.status == 1:
         t_stop = float(sol.t_events[0][0])
         x_stop = sol.y_events[0][0]
-        y_stop = float(x_stop[0] - track(x_stop[DISTANCE]))
+        y_stop = float(x_stop[0] - track(x_stop[DISTANCE])[0])
         failure = Failure(
             t_stop,
             f"the wheelset left the contact table ([{lo * 1e3:.2f}, {hi * 1e3:.2f}] mm) at "
@@ -215,8 +231,8 @@ def tfr_results(
     for k in range(n):
         v = profile(times[k])
         speed[k] = v
-        y_track = 0.0 if alignment is None else alignment(states[k, DISTANCE])
-        c = model.contact(states[k], v, y_track)
+        y_track, slope = track_lateral_and_slope(alignment, states[k, DISTANCE])
+        c = model.contact(states[k], v, y_track, track_slope=slope)
         per_contact["normal_force"][k] = c.normal_force
         per_contact["longitudinal_creep_force"][k] = c.longitudinal_force
         per_contact["lateral_creep_force"][k] = c.lateral_force

@@ -58,7 +58,7 @@ each wheelset's contact variables into ones relative to the rails at its station
 rate). In ``xi_y`` the ``y_t'`` of the yaw and of the velocity cancel, so the creepages
 of the rails' rolling keep the absolute ``V psi - y'``; only the roll-rate term and the
 tables' shift change. ``y_t'`` is the central difference of ``track_lateral`` over
-``TRACK_SLOPE_STEP``.
+``raildyn.tfr.model.TRACK_SLOPE_STEP`` (1 mm).
 """
 
 from __future__ import annotations
@@ -72,6 +72,7 @@ from raildyn.conventions import GRAVITY
 from raildyn.errors import ParameterError
 from raildyn.tfr import suspension as sus
 from raildyn.tfr.creep_laws import ContactState, KalkerLinear, LibraryCreepLaw, PolachFast
+from raildyn.tfr.model import track_lateral_and_slope
 from raildyn.tfr.speed import SpeedProfile
 from raildyn.tfr.tables import CHANNEL_INDEX, ContactTable
 from raildyn.tfr.track_frames import TrackFrames, unbalanced_acceleration
@@ -82,10 +83,6 @@ from raildyn.vehicle import description as vd
 FULL = ("longitudinal", "lateral", "vertical", "roll", "pitch", "yaw")
 BODY_DOF = ("lateral", "vertical", "roll", "pitch", "yaw")
 WHEELSET_DOF = ("lateral", "yaw")
-TRACK_SLOPE_STEP = 1.0e-3
-"""Step (m) of the central difference giving the slope of ``track_lateral``: exact on
-each piece of a piecewise-linear irregularity, and within ``h^2 / 6`` times its third
-derivative for a smooth one."""
 _SIGMA = np.array([-1.0, 1.0])  # right, left
 
 _I = CHANNEL_INDEX
@@ -420,15 +417,10 @@ class TFRVehicle:
     def track_alignment(self, s: float) -> tuple[np.ndarray, np.ndarray]:
         """``(y_t, y_t')`` of the lateral track irregularity at every wheelset's station
         ``s + x_w`` (m, rad): zeros without ``track_lateral``; the slope by central
-        differences over ``TRACK_SLOPE_STEP`` (m)."""
-        n = len(self.wheelsets)
-        if self.track_lateral is None:
-            return np.zeros(n), np.zeros(n)
-        f, h = self.track_lateral, TRACK_SLOPE_STEP
-        at = [s + b.offset for b in self.wheelsets]
-        value = np.array([float(f(x)) for x in at])
-        slope = np.array([(float(f(x + h)) - float(f(x - h))) / (2.0 * h) for x in at])
-        return value, slope
+        differences over 1 mm (``raildyn.tfr.model.TRACK_SLOPE_STEP``)."""
+        pairs = [track_lateral_and_slope(self.track_lateral, s + b.offset)
+                 for b in self.wheelsets]  # fmt: skip
+        return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
 
     def _shifts(self, q: np.ndarray, s: float) -> np.ndarray:
         firsts = [b.first for b in self.wheelsets]

@@ -103,3 +103,41 @@ def test_the_wheelsets_follow_a_long_alignment():
         relative = y - alignment(s)
         assert np.max(np.abs(y[late])) > 0.8 * amplitude  # it does follow the rails
         assert np.max(np.abs(relative[late])) < 0.05 * amplitude
+
+
+def _reference_model():
+    from raildyn.studies import compare
+
+    table, _ = compare.reference_table()
+    return compare.tfr_model_for(compare.load_case("v15"), table)
+
+
+def test_the_reference_model_runs_along_a_turned_track_as_along_the_straight_one():
+    from raildyn.tfr.model import N_DOF
+    from raildyn.tfr.simulate import initial_state
+
+    model, angle, x = _reference_model(), 2.0e-3, 40.0
+    speed = SpeedProfile(SPEED)
+    state = initial_state(0.001, 0.0005, 0.002, start_distance=x)
+    expected = model.rhs(0.0, state, speed)
+    turned = state.copy()
+    turned[[0, 2]] += angle * x  # wheelset and frame: the same station in this model
+    turned[[1, 3]] += angle
+    turned[[N_DOF, N_DOF + 2]] += angle * SPEED
+    rhs = model.rhs(0.0, turned, speed, lambda s: angle * s)
+    scale = np.max(np.abs(expected[N_DOF : 2 * N_DOF]))
+    assert np.max(np.abs(rhs[N_DOF : 2 * N_DOF] - expected[N_DOF : 2 * N_DOF])) < 1e-9 * scale
+
+
+def test_the_reference_model_s_compiled_kink_is_its_python_kink():
+    from raildyn.railway.irregularities import LateralRamp
+    from raildyn.tfr.simulate import _right_hand_side, initial_state, track_alignment
+
+    model = _reference_model()
+    kink = LateralRamp(0.005, 10.0, 2.0)
+    speed = SpeedProfile(SPEED)
+    compiled = _right_hand_side(model, speed, kink, track_alignment(kink))
+    for x in (10.5, 11.0, 11.7):  # on the kink: its slope at work
+        state = initial_state(0.002, 0.001, 0.01, start_distance=x)
+        python = model.rhs(0.0, state, speed, track_alignment(kink))
+        assert np.max(np.abs(compiled(0.0, state) - python)) < 1e-9 * np.max(np.abs(python))

@@ -69,7 +69,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from raildyn.conventions import GRAVITY
-from raildyn.errors import ParameterError
+from raildyn.errors import ParameterError, require_positive
 from raildyn.tfr import suspension as sus
 from raildyn.tfr.creep_laws import ContactState, KalkerLinear, LibraryCreepLaw, PolachFast
 from raildyn.tfr.model import track_lateral_and_slope
@@ -681,8 +681,6 @@ class TFRVehicle:
         Central differences of :meth:`fast_rhs` (the distance ``s`` is not a state of
         the linear model), ``(2n, 2n)``.
         """
-        from raildyn.errors import require_positive
-
         v = require_positive("speed", speed)
         rhs = self.fast_rhs(SpeedProfile(v))
         size = 2 * self.n_dof
@@ -746,7 +744,7 @@ def _bodies(description: vd.VehicleDescription) -> list[TFRBody]:
     return out
 
 
-def _tables(description, tables, wheel_loads) -> dict[str, ContactTable]:
+def _tables(description, tables, wheel_loads, shift_limit) -> dict[str, ContactTable]:
     """Each wheelset's own table: given, or from the rigid contact geometry of its
     profiles on the description's rails (one table per distinct profile pair and load)."""
     from raildyn.tfr.tables import table_from_geometry
@@ -766,11 +764,13 @@ def _tables(description, tables, wheel_loads) -> dict[str, ContactTable]:
                 raise ParameterError(f"tables[{w.name!r}]", given[w.name], "must be a ContactTable")
             out[w.name] = given[w.name]
             continue
-        key = (w.wheel_profile, w.nominal_radius, w.back_to_back, round(wheel_loads[w.name], 3))
+        key = (w.wheel_profile, w.nominal_radius, w.back_to_back,
+               round(wheel_loads[w.name], 3))  # fmt: skip
         if key not in cache:
             track = track_of(description.track, description.source)
             profiles = wheelset_profiles_of(w, description.source)
-            cache[key] = table_from_geometry(track, profiles, wheel_loads[w.name])
+            cache[key] = table_from_geometry(track, profiles, wheel_loads[w.name],
+                                             shift_limit=shift_limit)  # fmt: skip
         out[w.name] = cache[key]
     return out
 
@@ -825,6 +825,7 @@ def tfr_vehicle(
     gyroscopic: bool = True,
     track_lateral: Callable[[float], float] | None = None,
     load_transfer: bool = True,
+    table_shift_limit: float = 0.009,
 ) -> TFRVehicle:
     """The TFR model of a vehicle description on a track.
 
@@ -853,8 +854,13 @@ def tfr_vehicle(
         Wheel loads from each wheelset's quasi-static vertical and roll equilibrium at
         every evaluation (default); ``False``: the static loads of straight level track
         on both wheels (the hand-written reference model's).
+    table_shift_limit
+        Half the range of lateral shift (m) the tables made from the contact geometry
+        cover (``tables=None``); beyond it a run stops (the wheelset left its table) and
+        a steady state extrapolates.
     """
     description.check()
+    table_shift_limit = require_positive("table_shift_limit", table_shift_limit)
     bodies = _bodies(description)
     frame_of = {b.name: k for k, b in enumerate(bodies)}
     axial, torsion, ground_offsets = sus.collect_elements(description, frame_of, len(bodies))
@@ -890,7 +896,7 @@ def tfr_vehicle(
     static, loads = _static_equilibrium(vehicle)
     vehicle._design["static"] = static
     vehicle.wheel_loads.update(loads)
-    vehicle.tables.update(_tables(description, tables, loads))
+    vehicle.tables.update(_tables(description, tables, loads, table_shift_limit))
     return vehicle
 
 

@@ -30,12 +30,19 @@ import numpy as np
 
 from raildyn.conventions import GRAVITY
 
-BOGIE_CANT = 0.05
-"""Cant (m) of the bogie's curve."""
+BOGIE_CANT = 0.02
+"""Cant (m) of the bogie's curve: a balance speed of 22.8 m/s (27.4 m/s at 1.2 V_b), where
+the stiff bogie's hunting is well damped and it settles within 3 s."""
 BOGIE_CANT_BASE = 1.13
 """Distance (m) between the running points at the reference track's 1067 mm gauge."""
 BOGIE_START = 10.0
 """Distance (m) along the curve of the bogie's centre at the start."""
+BOGIE_RADIUS = 3000.0
+"""Radius (m) of the bogie's curve: its leading wheelset runs 6.9-7.0 mm outwards at and
+above the balance speed, inside the 9.4 mm at which the 1:20 coned wheel's flange
+meets the rail. (At R 2000 m it ran at 10.4 mm, through the rail: the runs had no
+penetration check. With 50 mm cant at R 3000 m the start's swing at 1.2 V_b, 43 m/s,
+reaches the flange; at R 4000 m, 50 m/s, the bogie is not steady after 3 s.)"""
 
 
 def _curve(radius: float, cant: float, base: float, length: float = 3000.0):
@@ -50,15 +57,21 @@ def balance_speed(radius: float, cant: float, base: float) -> float:
 
 
 def _run(vehicle, speed, duration, output_interval=0.05):
+    """The run from the rolling state at ``speed``, stopped by the penetration check: the
+    one-point contact cannot carry a flange, so a wheelset that reaches its flange ends
+    the run (status ``"event"``) instead of passing through the rail."""
     from raildyn.integrate.solver import simulate
+    from raildyn.railway.penetration import penetration_check
 
     y0 = vehicle.initial_state(speed)
+    check = penetration_check(vehicle.system)
     clock = time.process_time()
-    result = simulate(vehicle.system, y0, duration, output_interval=output_interval)
+    result = simulate(vehicle.system, y0, duration, output_interval=output_interval,
+                      events=[check.event])  # fmt: skip
     return result, time.process_time() - clock
 
 
-def bogie_curving_run(radius: float = 2000.0, speed_ratio: float = 1.0,
+def bogie_curving_run(radius: float = BOGIE_RADIUS, speed_ratio: float = 1.0,
                       duration: float = 3.0) -> dict:  # fmt: skip
     """The rigid bogie on a curve of ``radius`` (m) at ``speed_ratio`` times the balance
     speed for ``duration`` (s): simulation and theory.
@@ -67,7 +80,8 @@ def bogie_curving_run(radius: float = 2000.0, speed_ratio: float = 1.0,
     rad), ``"theory_shift"``, ``"theory_attack"``, the wheelsets' ``"Y"`` (2,) and
     ``"Y_total"`` (N), ``"expected_total"`` (N), ``"speed"`` (m/s), ``"status"``,
     ``"cpu_s"``, ``"contact"`` (:func:`linear_contact_parameters`) and the steady-state
-    drift ``"shift_change"`` (m) over the last 0.5 s.
+    drift ``"shift_change"`` (m) over the last 0.5 s (the last 10 outputs). A run that
+    reaches the flange stops there with status ``"event"``.
     """
     from raildyn.vehicle import build_vehicle, rigid_bogie
     from raildyn.vehicle.curving import (
@@ -87,7 +101,7 @@ def bogie_curving_run(radius: float = 2000.0, speed_ratio: float = 1.0,
     speed = speed_ratio * balance_speed(radius, BOGIE_CANT, BOGIE_CANT_BASE)
     result, cpu = _run(vehicle, speed, duration)
     final = wheelset_track_states(vehicle, result.y[-1])
-    earlier = wheelset_track_states(vehicle, result.y[-1 - round(0.5 / 0.05)])
+    earlier = wheelset_track_states(vehicle, result.y[max(0, result.t.size - 1 - 10)])
     lateral = wheelset_lateral_forces(vehicle, result.y[-1], result.t[-1])
     phi = float(np.arcsin(BOGIE_CANT / BOGIE_CANT_BASE))
 
@@ -130,8 +144,19 @@ def bogie_curving_run(radius: float = 2000.0, speed_ratio: float = 1.0,
     }
 
 
-COACH_RADIUS = 3000.0
-"""Radius (m) of the coach's curve."""
+COACH_RADIUS = 5000.0
+"""Radius (m) of the coach's curve: its leading wheelsets run 6.8 mm outwards, inside the
+9.4 mm at which the stand-in's flange meets the rail (at R 3000 m they ran at 11.4 mm,
+through the rail, before the runs had the penetration check; at R 4000 m the entry
+reaches the flange)."""
+COACH_TRANSITION = 100.0
+"""Length (m) of the clothoid (cant ramp included) from the tangent the coach starts on
+into the curve: laid straight onto the curve, its wheelsets swing out to the flange."""
+COACH_START = 20.0
+"""Station (m) of the coach's reference point at the start."""
+COACH_LEAD = COACH_START + 10.78 + 5.0
+"""Length (m) of the starting tangent: the leading wheelset (10.78 m ahead of the
+reference point) 5 m before the transition."""
 COACH_CANT = 0.05
 """Cant (m) of the coach's curve."""
 COACH_CANT_BASE = BOGIE_CANT_BASE
@@ -174,6 +199,15 @@ def coach_on_the_coned_stand_in():
     )
 
 
+def coach_entry_geometry():
+    """Tangent, clothoid and the constant curve of the coach's runs."""
+    from raildyn.track import Curve, Tangent, TrackGeometry, Transition
+
+    curve = Curve(3000.0, COACH_RADIUS, "left", cant=COACH_CANT)
+    return TrackGeometry((Tangent(COACH_LEAD), Transition(COACH_TRANSITION), curve),
+                         cant_base=COACH_CANT_BASE)  # fmt: skip
+
+
 def coach_curving_run(speed_ratio: float, duration: float = COACH_DURATION) -> dict:
     """The coach (:func:`coach_on_the_coned_stand_in`) on the canted curve at
     ``speed_ratio`` x the balance speed.
@@ -191,10 +225,18 @@ def coach_curving_run(speed_ratio: float, duration: float = COACH_DURATION) -> d
         wheelset_track_states,
     )
 
-    geometry = _curve(COACH_RADIUS, COACH_CANT, COACH_CANT_BASE)
-    coach = build_vehicle(coach_on_the_coned_stand_in(), geometry=geometry, start=20.0)
+    coach = build_vehicle(coach_on_the_coned_stand_in(), geometry=coach_entry_geometry(),
+                          start=COACH_START)  # fmt: skip
     speed = speed_ratio * balance_speed(COACH_RADIUS, COACH_CANT, COACH_CANT_BASE)
     result, cpu = _run(coach, speed, duration, output_interval=0.25)
+    if result.status != "completed":
+        from raildyn.errors import IntegrationError
+
+        raise IntegrationError(
+            float(result.t[-1]),
+            f"the coach's curving run at {speed:.2f} m/s did not complete ({result.message}): "
+            "no steady curving state to compare",
+        )
     late = result.t >= result.t[-1] - COACH_AVERAGE - 1e-9
     forces = np.array(
         [wheelset_lateral_forces(coach, y, t) for t, y in zip(result.t[late], result.y[late],
@@ -231,7 +273,8 @@ def coach_curving_quantities() -> tuple[dict, float]:
     setting = (
         f"Manchester coach on the 1:20 coned stand-in (reference wheel/rail, 1067 mm), "
         f"R = {COACH_RADIUS:g} m left, cant {COACH_CANT * 1e3:g} mm (s = {COACH_CANT_BASE:g} "
-        f"m), suspension axes in the bogie frames, Polach creep; state after "
+        f"m) entered over a {COACH_TRANSITION:g} m transition, suspension axes in the bogie "
+        f"frames, Polach creep, penetration check on; state after "
         f"{COACH_DURATION:g} s, forces averaged over the last {COACH_AVERAGE:g} s"
     )
     sim, closed = "inertial frame", "closed form"
@@ -266,4 +309,41 @@ def coach_curving_quantities() -> tuple[dict, float]:
                 f"sum of Y on wheelset {k + 1} (leading first)",
                 sim,
             )
+    q.update(_formulation_quantities(at, above))
     return q, at["simulated_s"] + above["simulated_s"]
+
+
+#: Speed (m/s) of the two formulations' linear hunting modes on the stand-in.
+HUNTING_SPEED = 30.0
+
+
+def _formulation_quantities(at: dict, above: dict) -> dict:
+    """The inertial runs ``at`` and ``above`` the balance speed against the TFR coach's
+    steady states on the same curve, and both models' hunting wavelengths
+    (:mod:`raildyn.validation.formulations`)."""
+    from raildyn.validation import formulations as fm
+
+    description = coach_on_the_coned_stand_in()
+    geometry = _curve(COACH_RADIUS, COACH_CANT, COACH_CANT_BASE)
+    tfr = "track-following"
+    q = {}
+    for label, run in (("balance", at), ("above", above)):
+        steady = fm.tfr_steady_curving(description, geometry, run["speed"])
+        where = (
+            f"TFR steady state against the inertial run's end, {label} "
+            f"({run['speed']:.2f} m/s); TFR (inertial) per wheelset, leading first: "
+        )
+        for key, units, scale in (("shift", "mm", 1e3), ("attack", "mrad", 1e3), ("Y", "kN", 1e-3)):
+            shown = ", ".join(
+                f"{a * scale:.3f} ({b * scale:.3f})"
+                for a, b in zip(steady[key], run[key], strict=True)
+            )
+            q[f"coach_tfr_stand_in_{key.lower()}_largest_difference_{label}"] = (
+                fm.largest_relative_difference(steady[key], run[key]), "-",
+                f"{where}{shown} {units}", tfr,
+            )  # fmt: skip
+    inertial, tfr_wavelength = fm.hunting_wavelengths(description, HUNTING_SPEED)
+    note = f"linear hunting mode at {HUNTING_SPEED:g} m/s, Kalker linear, the coned stand-in"
+    q["coach_stand_in_hunting_wavelength_m"] = (inertial, "m", note, "inertial frame")
+    q["coach_stand_in_hunting_wavelength_tfr_m"] = (tfr_wavelength, "m", note, tfr)
+    return q

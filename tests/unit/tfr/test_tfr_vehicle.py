@@ -256,6 +256,8 @@ def test_bad_input_names_the_field():
         tfr_vehicle(coach, tables={"wheelset_9": conical_table(0.1)})
     with pytest.raises(ParameterError, match="track_lateral"):
         tfr_vehicle(coach, tables=conical_table(0.1), track_lateral=3.0)
+    with pytest.raises(ParameterError, match="table_shift_limit"):
+        tfr_vehicle(coach, table_shift_limit=-0.01)
     short = TrackGeometry.straight(10.0)
     vehicle = tfr_vehicle(coach, short, tables=conical_table(0.1))
     with pytest.raises(ParameterError, match="off the track"):

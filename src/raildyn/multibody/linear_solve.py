@@ -172,7 +172,50 @@ def _constrained_multipliers(aug, right_sides, idx, coupled, interface, x_q, x_i
 
 
 @numba.njit(cache=True)
-def block_solve(aug, right_sides, block_ptr, block_idx, coupled_ptr, coupled_idx, interface):
+def _dense_solve(a, b):
+    """``(x, ok)`` of ``a x = b``: loops up to :data:`LAPACK_FROM` rows, LAPACK above."""
+    if a.shape[0] > LAPACK_FROM:
+        return np.linalg.solve(a, b), True  # raises on a singular matrix
+    if gauss_solve(a, b):
+        return b, True
+    return b, False
+
+
+@numba.njit(cache=True)
+def _solve_groups(schur, reduced, group_ptr, group_idx):
+    """``S x = reduced`` for ``S`` block diagonal in the groups; ``(x, ok)``.
+
+    The coach's 72 interface unknowns are four wheelsets' groups of 18: four 18 x 18
+    eliminations instead of one 72 x 72 LAPACK solve (the work falls with the cube of
+    the size). One group solves ``S`` in place, as before.
+    """
+    n_groups = group_ptr.size - 1
+    if n_groups == 1:
+        return _dense_solve(schur, reduced)
+    r, n_rhs = reduced.shape
+    x = np.empty((r, n_rhs))
+    for g in range(n_groups):
+        idx = group_idx[group_ptr[g] : group_ptr[g + 1]]
+        m = idx.size
+        a = np.empty((m, m))
+        b = np.empty((m, n_rhs))
+        for i in range(m):
+            for j in range(m):
+                a[i, j] = schur[idx[i], idx[j]]
+            for c in range(n_rhs):
+                b[i, c] = reduced[idx[i], c]
+        sub, ok = _dense_solve(a, b)
+        if not ok:
+            return x, False
+        for i in range(m):
+            for c in range(n_rhs):
+                x[idx[i], c] = sub[i, c]
+    return x, True
+
+
+@numba.njit(cache=True)
+def block_solve(aug, right_sides, block_ptr, block_idx, coupled_ptr, coupled_idx, interface,
+                group_ptr, group_idx):  # fmt: skip
     """Solve the symmetric ``aug X = right_sides`` by eliminating the body blocks first.
 
     The unknowns of each body (its 7 coordinates and the multipliers of the constraints
@@ -188,8 +231,11 @@ def block_solve(aug, right_sides, block_ptr, block_idx, coupled_ptr, coupled_idx
 
     ``block_idx[block_ptr[b]:block_ptr[b + 1]]`` are block ``b``'s augmented indices,
     ``coupled_idx[coupled_ptr[b]:coupled_ptr[b + 1]]`` the positions in ``interface``
-    of the interface unknowns it couples with. Returns ``X``; all ``nan`` if a block or
-    ``S`` is singular (reported as SINGULAR by the caller).
+    of the interface unknowns it couples with. ``S`` is block diagonal in the groups
+    ``group_idx[group_ptr[g]:group_ptr[g + 1]]`` (positions in ``interface``;
+    :func:`raildyn.railway.engine.interface_groups`), each solved alone
+    (:func:`_solve_groups`). Returns ``X``; all ``nan`` if a block or ``S`` is singular
+    (reported as SINGULAR by the caller).
     """
     r = interface.size
     n_rhs = right_sides.shape[1]
@@ -214,11 +260,8 @@ def block_solve(aug, right_sides, block_ptr, block_idx, coupled_ptr, coupled_idx
             out[:] = np.nan
             return out
         eliminated.append(z)
-    if r > LAPACK_FROM:
-        x_i = np.linalg.solve(schur, reduced)  # raises on a singular S
-    elif gauss_solve(schur, reduced):
-        x_i = reduced
-    else:
+    x_i, ok = _solve_groups(schur, reduced, group_ptr, group_idx)
+    if not ok:
         out[:] = np.nan
         return out
     for i in range(r):

@@ -870,32 +870,74 @@ def block_structure(system):
     rotation lock against ground, a prescribed speed). The interface: every surface
     parameter and the rows of the other constraints (wheel/rail contacts, joints between
     bodies). A block couples with the rows of the interface constraints that involve its
-    body. Returns ``(block_ptr, block_idx, coupled_ptr, coupled_idx, interface)``.
+    body. The interface falls apart into independent groups (:func:`interface_groups`):
+    the Schur complement is block diagonal in them and each is solved alone. Returns
+    ``(block_ptr, block_idx, coupled_ptr, coupled_idx, interface, group_ptr, group_idx)``.
     """
     n_q, n_qs = system.n_q, system.n_qs
     own = {k: [] for k in range(len(system.bodies))}
     interface = list(range(n_q, n_qs))
     coupled = {k: [] for k in range(len(system.bodies))}
+    # positions in the interface of each interface constraint's rows and surface parameters
+    members = []
     for c in system.constraints:
         rows = range(n_qs + system.constraint_rows(c).start, n_qs + system.constraint_rows(c).stop)
         bodies = [system.body_index(b) for b in c.bodies]
         if len(bodies) == 1 and c.n_surface_parameters == 0:
             own[bodies[0]].extend(rows)
             continue
+        surface = system.surface_slice(c) if c.n_surface_parameters else range(0)
+        mine = list(range(surface.start, surface.stop)) if c.n_surface_parameters else []
         for row in rows:
             for k in bodies:
                 coupled[k].append(len(interface))
+            mine.append(len(interface))
             interface.append(row)
+        members.append(mine)
     block_idx, block_ptr, coupled_idx, coupled_ptr = [], [0], [], [0]
     for k in range(len(system.bodies)):
         block_idx += [*range(7 * k, 7 * k + 7), *own[k]]
         block_ptr.append(len(block_idx))
         coupled_idx += coupled[k]
         coupled_ptr.append(len(coupled_idx))
+    # a body held by seven rows of its own adds nothing to the Schur complement
+    linking = [coupled[k] for k in range(len(system.bodies)) if len(own[k]) != 7]
+    groups = interface_groups(len(interface), members + linking)
+    group_idx = [i for g in groups for i in g]
+    group_ptr = np.cumsum([0] + [len(g) for g in groups])
     return tuple(
         np.array(v, dtype=np.int64)
-        for v in (block_ptr, block_idx, coupled_ptr, coupled_idx, interface)
-    )
+        for v in (block_ptr, block_idx, coupled_ptr, coupled_idx, interface, group_ptr,
+                  group_idx)
+    )  # fmt: skip
+
+
+def interface_groups(size: int, links) -> list[list[int]]:
+    """The connected groups of ``range(size)`` when every list in ``links`` is connected.
+
+    The Schur complement on the interface couples two unknowns only if they belong to one
+    constraint (its rows and surface parameters: ``C_s`` and the contact's own terms) or
+    to constraints on one eliminated body (``A_ib A_bb^-1 A_bi``); the groups of this
+    graph (union-find; Tarjan 1975) are the diagonal blocks of the complement, e.g. one
+    per wheelset of a vehicle whose rails are fixed to ground. Sorted by first member.
+    """
+    parent = list(range(size))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for link in links:
+        for i in link[1:]:
+            a, b = root(link[0]), root(i)
+            if a != b:
+                parent[max(a, b)] = min(a, b)
+    groups: dict[int, list[int]] = {}
+    for i in range(size):
+        groups.setdefault(root(i), []).append(i)
+    return [groups[k] for k in sorted(groups)]
 
 
 def unsupported_elements(system) -> list[str]:

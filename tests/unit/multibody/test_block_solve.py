@@ -4,12 +4,15 @@
 coordinates and the constraints on it alone) before the interface; a body held by seven
 rows of its own (the reference case's rails, fixed to ground) adds nothing to the Schur
 complement and gets its multipliers after the interface solve. Any right side, also one
-with nonzero entries on those rows, must give the dense solution.
+with nonzero entries on those rows, must give the dense solution. The interface falls
+apart into one group per wheelset when the wheelsets are tied to each other by forces
+only (suspension, not constraints) and the rails are fixed: each group is solved alone.
 """
 
 import numpy as np
 
 from raildyn.multibody.linear_solve import block_solve
+from raildyn.railway.engine import interface_groups
 from raildyn.railway.vehicles import wheelset_in_bogie
 from raildyn.railway.vehicles.two_wheelsets import two_wheelsets_in_bogie
 
@@ -23,14 +26,34 @@ def _augmented(model, speed):
     return aug.copy(), evaluator.structure
 
 
+def test_interface_groups_join_linked_unknowns_only():
+    assert interface_groups(6, [[0, 3], [3, 5], [1]]) == [[0, 3, 5], [1], [2], [4]]
+    assert interface_groups(3, []) == [[0], [1], [2]]
+
+
 def test_block_solve_equals_the_dense_solve():
+    from raildyn.vehicle import build_vehicle, manchester_coach
+
     rng = np.random.default_rng(7)
-    for model in (
-        wheelset_in_bogie(constant_speed=20.0),
-        two_wheelsets_in_bogie(constant_speed=20.0),
+    # (model, interface groups): one wheelset's 2 contacts (4 surface parameters and 5
+    # rows each) form one group of 18; wheelsets joined by springs only are apart
+    for model, groups in (
+        (wheelset_in_bogie(constant_speed=20.0), 1),
+        (two_wheelsets_in_bogie(constant_speed=20.0), 2),
+        (build_vehicle(manchester_coach(), constant_speed=20.0), 4),
     ):
         aug, structure = _augmented(model, 20.0)
         block_ptr, block_idx = structure[0], structure[1]
+        group_ptr = structure[5]
+        assert group_ptr.size - 1 == groups
+        assert np.all(np.diff(group_ptr) == 18)
+        # the groups are the diagonal blocks of the interface's coupling
+        interface, group_idx = structure[4], structure[6]
+        label = np.empty(interface.size, dtype=int)
+        for g in range(groups):
+            label[group_idx[group_ptr[g] : group_ptr[g + 1]]] = g
+        schur_pattern = np.abs(aug[np.ix_(interface, interface)]) > 0
+        assert np.all(label[:, None] == label[None, :], where=schur_pattern)
         sizes = np.diff(block_ptr)
         assert np.any(sizes == 14)  # the rails: 7 coordinates, 7 rows of their own
         right_sides = rng.standard_normal((aug.shape[0], 5))

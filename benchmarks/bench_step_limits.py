@@ -160,7 +160,8 @@ def kernels_us() -> dict:
     scale = np.r_[np.full(n // 2, 3e-7), np.full(n // 2, 3e-5)]  # a step's violation
     off = [(t, y + scale * rng.standard_normal(n)) for t, y in states]
     out, jacobian, projected = np.empty(n), np.empty((n, n)), np.empty(n)
-    s_args = (args[0], args[1], args[4], args[5], args[7], args[9], args[10], args[11], args[12])
+    s_args = (args[0], args[1], args[4], args[5], args[6], args[7], args[9], args[10], args[11],
+              args[12])  # fmt: skip
     kernels = {
         "rhs_system": lambda t, y: eng.rhs_system(t, y, *args, x, contacts, out),
         "solve_system": lambda t, y: eng.solve_system(t, y, *args, x, contacts),

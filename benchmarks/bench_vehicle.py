@@ -202,7 +202,8 @@ def kernel_costs(coach, speed) -> dict:
     x, contacts = evaluator.x, evaluator.contact_values
     n = states[0][1].size
     out, jacobian, projected = np.empty(n), np.empty((n, n)), np.empty(n)
-    s_args = (args[0], args[1], args[4], args[5], args[7], args[9], args[10], args[11], args[12])
+    s_args = (args[0], args[1], args[4], args[5], args[6], args[7], args[9], args[10], args[11],
+              args[12])  # fmt: skip
     rng = np.random.default_rng(1)
     scale = np.r_[np.full(n // 2, 3e-7), np.full(n // 2, 3e-5)]  # a step's violation
     off = [(t, y + scale * rng.standard_normal(n)) for t, y in states]

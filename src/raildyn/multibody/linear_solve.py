@@ -187,29 +187,40 @@ def _solve_groups(schur, reduced, group_ptr, group_idx):
 
     The coach's 72 interface unknowns are four wheelsets' groups of 18: four 18 x 18
     eliminations instead of one 72 x 72 LAPACK solve (the work falls with the cube of
-    the size). One group solves ``S`` in place, as before.
+    the size), each with only the right sides that are not zero on it. One group solves
+    ``S`` in place, as before.
     """
     n_groups = group_ptr.size - 1
     if n_groups == 1:
         return _dense_solve(schur, reduced)
     r, n_rhs = reduced.shape
-    x = np.empty((r, n_rhs))
+    x = np.zeros((r, n_rhs))
+    columns = np.empty(n_rhs, dtype=np.int64)
     for g in range(n_groups):
         idx = group_idx[group_ptr[g] : group_ptr[g + 1]]
         m = idx.size
+        # a right side that is zero on the group has the solution zero there (the unit
+        # forces of the creep loop load one wheelset's group each): solve the others only
+        used = 0
+        for c in range(n_rhs):
+            for i in range(m):
+                if reduced[idx[i], c] != 0.0:
+                    columns[used] = c
+                    used += 1
+                    break
         a = np.empty((m, m))
-        b = np.empty((m, n_rhs))
+        b = np.empty((m, used))
         for i in range(m):
             for j in range(m):
                 a[i, j] = schur[idx[i], idx[j]]
-            for c in range(n_rhs):
-                b[i, c] = reduced[idx[i], c]
+            for c in range(used):
+                b[i, c] = reduced[idx[i], columns[c]]
         sub, ok = _dense_solve(a, b)
         if not ok:
             return x, False
         for i in range(m):
-            for c in range(n_rhs):
-                x[idx[i], c] = sub[i, c]
+            for c in range(used):
+                x[idx[i], columns[c]] = sub[i, c]
     return x, True
 
 

@@ -416,8 +416,8 @@ def _stabilise(t, y, ints, reals, engine, out):
     """``(status, max|C|, max|C_dot|, projected)``; ``out`` the (projected) state."""
     _loads_at(t, engine, False)
     status, position, velocity, _ = stabilise_system(
-        t, y, engine[0], engine[1], engine[4], engine[5], engine[7], engine[9], engine[10],
-        engine[11], engine[12], reals[R_PROJ_TOL], ints[I_PROJ_ITER], out,
+        t, y, engine[0], engine[1], engine[4], engine[5], engine[6], engine[7], engine[9],
+        engine[10], engine[11], engine[12], reals[R_PROJ_TOL], ints[I_PROJ_ITER], out,
     )  # fmt: skip
     tolerance = reals[R_PROJ_TOL]
     return status, position, velocity, position > tolerance or velocity > tolerance

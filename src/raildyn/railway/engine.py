@@ -63,7 +63,7 @@ from raildyn.multibody.forces import (
     PointForce,
     piecewise_linear_points,
 )
-from raildyn.multibody.linear_solve import block_solve, gauss_solve, min_norm_correction
+from raildyn.multibody.linear_solve import block_solve, gauss_solve
 from raildyn.multibody.maxwell import MaxwellDamper
 from raildyn.multibody.maxwell_kernels import internal_forces_into, internal_rates_into
 from raildyn.multibody.surfaces import surface_kernel
@@ -773,16 +773,47 @@ def _velocity_violation(aug, time_derivative, v, n_qs, n_c, rates):
 
 
 @numba.njit(cache=True)
-def stabilise_system(t, y, builtin, contacts, loads, load_values, sizes, aug, rhs, residual,
-                     time_derivative, tolerance, max_iterations, out_y):  # fmt: skip
+def _min_norm_step(aug, n_qs, n_c, residual, structure, out):
+    """``out = J^T (J J^T)^-1 residual`` with ``J = aug[n_qs:, :n_qs]``; ``False`` if singular.
+
+    The minimum-norm step is the ``dz`` of ``[[I, J^T], [J, 0]] [dz, -mu] = [0, residual]``
+    (``dz = J^T mu``, ``J dz = residual``): the augmented matrix with the identity in
+    place of the mass matrix, which has its block structure, so
+    :func:`~raildyn.multibody.linear_solve.block_solve` takes it (the coach: 61 rows
+    of ``J J^T`` formed and eliminated densely before, four 18-unknown interface groups
+    now). ``aug``'s top-left block is restored afterwards.
+    """
+    n_aug = n_qs + n_c
+    saved = aug[0:n_qs, 0:n_qs].copy()
+    for i in range(n_qs):
+        for j in range(n_qs):
+            aug[i, j] = 0.0
+        aug[i, i] = 1.0
+    right = np.zeros((n_aug, 1))
+    for r in range(n_c):
+        right[n_qs + r, 0] = residual[r]
+    solution = block_solve(aug, right, *structure)
+    aug[0:n_qs, 0:n_qs] = saved
+    for c in range(n_qs):
+        value = solution[c, 0]
+        if not math.isfinite(value):
+            return False
+        out[c] = value
+    return True
+
+
+@numba.njit(cache=True)
+def stabilise_system(t, y, builtin, contacts, loads, load_values, structure, sizes, aug, rhs,
+                     residual, time_derivative, tolerance, max_iterations, out_y):  # fmt: skip
     """Violation of ``C = 0`` and ``C_dot = 0`` at ``y`` and, above ``tolerance``, projection.
 
     The coordinate projection of :mod:`raildyn.integrate.projection` in compiled code:
     Gauss-Newton with the minimum-norm step ``dz = -J^T (J J^T)^-1 C`` on ``z = [q, s]``
     until ``max|C| <= tolerance``, then the minimum-norm velocity correction to
-    ``J z_dot + C_t = 0`` (Hairer & Wanner, *Solving ODEs II*, sec. VII.2). Returns
-    ``(status, max|C|, max|C_dot|, newton_iterations)`` of the state *before* the
-    projection; ``out_y`` is the (projected) state.
+    ``J z_dot + C_t = 0`` (Hairer & Wanner, *Solving ODEs II*, sec. VII.2), each step
+    solved with the block structure of the augmented system (:func:`_min_norm_step`).
+    Returns ``(status, max|C|, max|C_dot|, newton_iterations)`` of the state *before*
+    the projection; ``out_y`` is the (projected) state.
     """
     n_q, n_s, n_c = sizes[0], sizes[1], sizes[2]
     n_qs = n_q + n_s
@@ -814,13 +845,13 @@ def stabilise_system(t, y, builtin, contacts, loads, load_values, sizes, aug, rh
             break
         if iterations == max_iterations:
             return NOT_CONVERGED, position, velocity, iterations
-        if not min_norm_correction(aug, n_qs, n_c, residual, correction):
+        if not _min_norm_step(aug, n_qs, n_c, residual, structure, correction):
             return SINGULAR, position, velocity, iterations
         for c in range(n_qs):
             z[c] -= correction[c]
     # velocities, with J and C_t at the projected positions (the last assembly)
     _velocity_violation(aug, time_derivative, v, n_qs, n_c, rates)
-    if not min_norm_correction(aug, n_qs, n_c, rates, correction):
+    if not _min_norm_step(aug, n_qs, n_c, rates, structure, correction):
         return SINGULAR, position, velocity, iterations
     for c in range(n_qs):
         v[c] -= correction[c]
@@ -1470,8 +1501,8 @@ class CompiledSystem:
         out = np.empty_like(y)
         status, position, velocity, _ = stabilise_system(
             float(t), y, self.builtin, self.contact_tables, self.loads, self.load_values(t),
-            self.sizes, system._aug, system._rhs, system._residual, system._time_derivative,
-            float(tolerance), int(max_iterations), out,
+            self.structure, self.sizes, system._aug, system._rhs, system._residual,
+            system._time_derivative, float(tolerance), int(max_iterations), out,
         )  # fmt: skip
         if status == NOT_CONVERGED:
             raise ConstraintError(

@@ -57,6 +57,11 @@ def test_block_solve_equals_the_dense_solve():
         sizes = np.diff(block_ptr)
         assert np.any(sizes == 14)  # the rails: 7 coordinates, 7 rows of their own
         right_sides = rng.standard_normal((aug.shape[0], 5))
+        # a column loading one wheelset only (as the creep loop's unit forces do) is zero
+        # on the other groups, which then skip it
+        one_body = block_idx[block_ptr[0] : block_ptr[1]]
+        right_sides[:, 4] = 0.0
+        right_sides[one_body, 4] = rng.standard_normal(one_body.size)
         solution = block_solve(aug, right_sides, *structure)
         dense = np.linalg.solve(aug, right_sides)
         np.testing.assert_allclose(solution, dense, rtol=0.0, atol=1e-10 * np.max(np.abs(dense)))
@@ -65,3 +70,30 @@ def test_block_solve_equals_the_dense_solve():
                                for b in np.flatnonzero(sizes == 14)])  # fmt: skip
         np.testing.assert_allclose(solution[held], dense[held], rtol=1e-9,
                                    atol=1e-12 * np.max(np.abs(dense)))  # fmt: skip
+
+
+def test_min_norm_step_of_the_projection_equals_the_dense_one():
+    """The projection's step ``J^T (J J^T)^-1 r`` through the block structure
+    (``engine._min_norm_step``) against ``J J^T`` formed and solved densely
+    (:func:`raildyn.multibody.linear_solve.min_norm_correction`); ``aug`` is restored."""
+    from raildyn.multibody.linear_solve import min_norm_correction
+    from raildyn.railway.engine import _min_norm_step
+    from raildyn.vehicle import build_vehicle, manchester_coach
+
+    rng = np.random.default_rng(11)
+    for model in (
+        wheelset_in_bogie(constant_speed=20.0),
+        build_vehicle(manchester_coach(), constant_speed=20.0),
+    ):
+        aug, structure = _augmented(model, 20.0)
+        n_qs, n_c = model.system.n_qs, model.system.n_c
+        residual = rng.standard_normal(n_c) * 1e-6
+        dense, blocks = np.empty(n_qs), np.empty(n_qs)
+        assert min_norm_correction(aug, n_qs, n_c, residual, dense)
+        before = aug.copy()
+        assert _min_norm_step(aug, n_qs, n_c, residual, structure, blocks)
+        np.testing.assert_array_equal(aug, before)
+        np.testing.assert_allclose(blocks, dense, rtol=0.0, atol=1e-10 * np.max(np.abs(dense)))
+        # it is the minimum-norm solution of J dz = r
+        jac = aug[n_qs:, :n_qs]
+        np.testing.assert_allclose(jac @ blocks, residual, rtol=0.0, atol=1e-12)

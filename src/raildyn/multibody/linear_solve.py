@@ -245,7 +245,7 @@ def block_solve(aug, right_sides, block_ptr, block_idx, coupled_ptr, coupled_idx
     of the interface unknowns it couples with. ``S`` is block diagonal in the groups
     ``group_idx[group_ptr[g]:group_ptr[g + 1]]`` (positions in ``interface``;
     :func:`raildyn.railway.engine.interface_groups`), each solved alone
-    (:func:`_solve_groups`). Returns ``X``; all ``nan`` if a block or ``S`` is singular
+    (``_solve_groups``). Returns ``X``; all ``nan`` if a block or ``S`` is singular
     (reported as SINGULAR by the caller).
     """
     r = interface.size

@@ -811,7 +811,7 @@ def stabilise_system(t, y, builtin, contacts, loads, load_values, structure, siz
     Gauss-Newton with the minimum-norm step ``dz = -J^T (J J^T)^-1 C`` on ``z = [q, s]``
     until ``max|C| <= tolerance``, then the minimum-norm velocity correction to
     ``J z_dot + C_t = 0`` (Hairer & Wanner, *Solving ODEs II*, sec. VII.2), each step
-    solved with the block structure of the augmented system (:func:`_min_norm_step`).
+    solved with the block structure of the augmented system (``_min_norm_step``).
     Returns ``(status, max|C|, max|C_dot|, newton_iterations)`` of the state *before*
     the projection; ``out_y`` is the (projected) state.
     """

@@ -63,7 +63,7 @@ from raildyn.multibody.forces import (
     PointForce,
     piecewise_linear_points,
 )
-from raildyn.multibody.linear_solve import block_solve, gauss_solve, min_norm_correction
+from raildyn.multibody.linear_solve import block_solve, gauss_solve
 from raildyn.multibody.maxwell import MaxwellDamper
 from raildyn.multibody.maxwell_kernels import internal_forces_into, internal_rates_into
 from raildyn.multibody.surfaces import surface_kernel
@@ -773,16 +773,47 @@ def _velocity_violation(aug, time_derivative, v, n_qs, n_c, rates):
 
 
 @numba.njit(cache=True)
-def stabilise_system(t, y, builtin, contacts, loads, load_values, sizes, aug, rhs, residual,
-                     time_derivative, tolerance, max_iterations, out_y):  # fmt: skip
+def _min_norm_step(aug, n_qs, n_c, residual, structure, out):
+    """``out = J^T (J J^T)^-1 residual`` with ``J = aug[n_qs:, :n_qs]``; ``False`` if singular.
+
+    The minimum-norm step is the ``dz`` of ``[[I, J^T], [J, 0]] [dz, -mu] = [0, residual]``
+    (``dz = J^T mu``, ``J dz = residual``): the augmented matrix with the identity in
+    place of the mass matrix, which has its block structure, so
+    :func:`~raildyn.multibody.linear_solve.block_solve` takes it (the coach: 61 rows
+    of ``J J^T`` formed and eliminated densely before, four 18-unknown interface groups
+    now). ``aug``'s top-left block is restored afterwards.
+    """
+    n_aug = n_qs + n_c
+    saved = aug[0:n_qs, 0:n_qs].copy()
+    for i in range(n_qs):
+        for j in range(n_qs):
+            aug[i, j] = 0.0
+        aug[i, i] = 1.0
+    right = np.zeros((n_aug, 1))
+    for r in range(n_c):
+        right[n_qs + r, 0] = residual[r]
+    solution = block_solve(aug, right, *structure)
+    aug[0:n_qs, 0:n_qs] = saved
+    for c in range(n_qs):
+        value = solution[c, 0]
+        if not math.isfinite(value):
+            return False
+        out[c] = value
+    return True
+
+
+@numba.njit(cache=True)
+def stabilise_system(t, y, builtin, contacts, loads, load_values, structure, sizes, aug, rhs,
+                     residual, time_derivative, tolerance, max_iterations, out_y):  # fmt: skip
     """Violation of ``C = 0`` and ``C_dot = 0`` at ``y`` and, above ``tolerance``, projection.
 
     The coordinate projection of :mod:`raildyn.integrate.projection` in compiled code:
     Gauss-Newton with the minimum-norm step ``dz = -J^T (J J^T)^-1 C`` on ``z = [q, s]``
     until ``max|C| <= tolerance``, then the minimum-norm velocity correction to
-    ``J z_dot + C_t = 0`` (Hairer & Wanner, *Solving ODEs II*, sec. VII.2). Returns
-    ``(status, max|C|, max|C_dot|, newton_iterations)`` of the state *before* the
-    projection; ``out_y`` is the (projected) state.
+    ``J z_dot + C_t = 0`` (Hairer & Wanner, *Solving ODEs II*, sec. VII.2), each step
+    solved with the block structure of the augmented system (``_min_norm_step``).
+    Returns ``(status, max|C|, max|C_dot|, newton_iterations)`` of the state *before*
+    the projection; ``out_y`` is the (projected) state.
     """
     n_q, n_s, n_c = sizes[0], sizes[1], sizes[2]
     n_qs = n_q + n_s
@@ -814,13 +845,13 @@ def stabilise_system(t, y, builtin, contacts, loads, load_values, sizes, aug, rh
             break
         if iterations == max_iterations:
             return NOT_CONVERGED, position, velocity, iterations
-        if not min_norm_correction(aug, n_qs, n_c, residual, correction):
+        if not _min_norm_step(aug, n_qs, n_c, residual, structure, correction):
             return SINGULAR, position, velocity, iterations
         for c in range(n_qs):
             z[c] -= correction[c]
     # velocities, with J and C_t at the projected positions (the last assembly)
     _velocity_violation(aug, time_derivative, v, n_qs, n_c, rates)
-    if not min_norm_correction(aug, n_qs, n_c, rates, correction):
+    if not _min_norm_step(aug, n_qs, n_c, rates, structure, correction):
         return SINGULAR, position, velocity, iterations
     for c in range(n_qs):
         v[c] -= correction[c]
@@ -870,32 +901,74 @@ def block_structure(system):
     rotation lock against ground, a prescribed speed). The interface: every surface
     parameter and the rows of the other constraints (wheel/rail contacts, joints between
     bodies). A block couples with the rows of the interface constraints that involve its
-    body. Returns ``(block_ptr, block_idx, coupled_ptr, coupled_idx, interface)``.
+    body. The interface falls apart into independent groups (:func:`interface_groups`):
+    the Schur complement is block diagonal in them and each is solved alone. Returns
+    ``(block_ptr, block_idx, coupled_ptr, coupled_idx, interface, group_ptr, group_idx)``.
     """
     n_q, n_qs = system.n_q, system.n_qs
     own = {k: [] for k in range(len(system.bodies))}
     interface = list(range(n_q, n_qs))
     coupled = {k: [] for k in range(len(system.bodies))}
+    # positions in the interface of each interface constraint's rows and surface parameters
+    members = []
     for c in system.constraints:
         rows = range(n_qs + system.constraint_rows(c).start, n_qs + system.constraint_rows(c).stop)
         bodies = [system.body_index(b) for b in c.bodies]
         if len(bodies) == 1 and c.n_surface_parameters == 0:
             own[bodies[0]].extend(rows)
             continue
+        surface = system.surface_slice(c) if c.n_surface_parameters else range(0)
+        mine = list(range(surface.start, surface.stop)) if c.n_surface_parameters else []
         for row in rows:
             for k in bodies:
                 coupled[k].append(len(interface))
+            mine.append(len(interface))
             interface.append(row)
+        members.append(mine)
     block_idx, block_ptr, coupled_idx, coupled_ptr = [], [0], [], [0]
     for k in range(len(system.bodies)):
         block_idx += [*range(7 * k, 7 * k + 7), *own[k]]
         block_ptr.append(len(block_idx))
         coupled_idx += coupled[k]
         coupled_ptr.append(len(coupled_idx))
+    # a body held by seven rows of its own adds nothing to the Schur complement
+    linking = [coupled[k] for k in range(len(system.bodies)) if len(own[k]) != 7]
+    groups = interface_groups(len(interface), members + linking)
+    group_idx = [i for g in groups for i in g]
+    group_ptr = np.cumsum([0] + [len(g) for g in groups])
     return tuple(
         np.array(v, dtype=np.int64)
-        for v in (block_ptr, block_idx, coupled_ptr, coupled_idx, interface)
-    )
+        for v in (block_ptr, block_idx, coupled_ptr, coupled_idx, interface, group_ptr,
+                  group_idx)
+    )  # fmt: skip
+
+
+def interface_groups(size: int, links) -> list[list[int]]:
+    """The connected groups of ``range(size)`` when every list in ``links`` is connected.
+
+    The Schur complement on the interface couples two unknowns only if they belong to one
+    constraint (its rows and surface parameters: ``C_s`` and the contact's own terms) or
+    to constraints on one eliminated body (``A_ib A_bb^-1 A_bi``); the groups of this
+    graph (union-find; Tarjan 1975) are the diagonal blocks of the complement, e.g. one
+    per wheelset of a vehicle whose rails are fixed to ground. Sorted by first member.
+    """
+    parent = list(range(size))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for link in links:
+        for i in link[1:]:
+            a, b = root(link[0]), root(i)
+            if a != b:
+                parent[max(a, b)] = min(a, b)
+    groups: dict[int, list[int]] = {}
+    for i in range(size):
+        groups.setdefault(root(i), []).append(i)
+    return [groups[k] for k in sorted(groups)]
 
 
 def unsupported_elements(system) -> list[str]:
@@ -1428,8 +1501,8 @@ class CompiledSystem:
         out = np.empty_like(y)
         status, position, velocity, _ = stabilise_system(
             float(t), y, self.builtin, self.contact_tables, self.loads, self.load_values(t),
-            self.sizes, system._aug, system._rhs, system._residual, system._time_derivative,
-            float(tolerance), int(max_iterations), out,
+            self.structure, self.sizes, system._aug, system._rhs, system._residual,
+            system._time_derivative, float(tolerance), int(max_iterations), out,
         )  # fmt: skip
         if status == NOT_CONVERGED:
             raise ConstraintError(

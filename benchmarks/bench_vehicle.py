@@ -18,10 +18,13 @@ what the one-point contact constraint follows). Prints and writes to
   coach``, :mod:`raildyn.studies.vehicle_runs`.)
 
 * ``coach_curve``: the coach on the large-radius canted curve of ``raildyn validate --case
-  coach_curving`` (R 3000 m left, 50 mm cant on the 1:20 coned stand-in's 1067 mm gauge,
+  coach_curving`` (R 5000 m left, 50 mm cant on the 1:20 coned stand-in's 1067 mm gauge,
+  entered from a tangent over a 100 m transition,
+  :func:`raildyn.validation.vehicle_curving.coach_entry_geometry`,
   :func:`raildyn.validation.vehicle_curving.coach_on_the_coned_stand_in`, Polach creep, no
-  flange contact) at its balance speed (36.1 m/s) with ERRI B176 low irregularities (seed
-  :data:`SEED`), :data:`CURVE_DURATION` s from the validation's start 20 m into the curve:
+  flange contact, the penetration check on) at its balance speed (46.6 m/s) with ERRI B176
+  low irregularities (seed :data:`SEED`), :data:`CURVE_DURATION` s from the validation's
+  start (the coach is in the curve from about 3 s):
   ``real_time_factor``, ``cpu_real_time_factor``, ``simulated_s`` of ``method="auto"`` (the
   compiled LIEX4 loop) at rtol :data:`CURVE_RTOL`; steps, right-hand sides, CPU per step,
   the shares of the CPU (right-hand sides, projection, outputs, the rest of the stepping)
@@ -57,12 +60,12 @@ from raildyn.vehicle import build_vehicle, manchester_coach
 LATERAL_VELOCITY = 0.0005
 SEED = 1
 """Seed of the coach curve's synthetic irregularities."""
-CURVE_DURATION = 3.0
-"""Simulated seconds of the coach curve run."""
+CURVE_DURATION = 6.0
+"""Simulated seconds of the coach curve run (tangent, transition and 3 s of the curve)."""
 CURVE_RTOL = 2e-5
 """rtol of the coach curve run (atol rtol / 100): the reference case's setting."""
 CURVE_START = 20.0
-"""Distance (m) along the curve of the coach's origin at the start (the validation's)."""
+"""Station (m) of the coach's origin at the start (the validation's ``COACH_START``)."""
 OUTPUT_INTERVAL = 0.01
 """Output interval (s) of the curve runs (their multipliers stored)."""
 #: Folder of the tight reference run between benchmark runs; ``None``: recomputed.
@@ -112,7 +115,7 @@ def curve_coach():
     from raildyn.track.irregularities import TrackIrregularity
     from raildyn.validation import vehicle_curving as vc
 
-    geometry = vc._curve(vc.COACH_RADIUS, vc.COACH_CANT, vc.COACH_CANT_BASE)
+    geometry = vc.coach_entry_geometry()
     track = TrackIrregularity.synthetic(400.0, "low", seed=SEED)
     coach = build_vehicle(vc.coach_on_the_coned_stand_in(), geometry=geometry,
                           start=CURVE_START, samples=track.rails())  # fmt: skip
@@ -130,9 +133,11 @@ def curve_run(coach, speed, duration, method, rtol, solver_options=None):
     """One run on the curve: ``(figures, t, shift of the leading wheelset)``."""
     y0 = coach.initial_state(speed)
     options = {} if solver_options is None else solver_options
+    check = penetration_check(coach.system)  # a flange reaching the rail stops the run
     wall, cpu = time.perf_counter(), time.process_time()
     result = simulate(coach.system, y0, duration, method=method, rtol=rtol, atol=rtol / 100,
-                      output_interval=OUTPUT_INTERVAL, solver_options=options)  # fmt: skip
+                      output_interval=OUTPUT_INTERVAL, solver_options=options,
+                      events=[check.event])  # fmt: skip
     cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
     simulated = float(result.t[-1])
     figures = {
@@ -162,8 +167,9 @@ def tight_reference(coach, speed, duration):
             kept = np.load(path)
             return kept["t"], kept["shift"]
     y0 = coach.initial_state(speed)
+    check = penetration_check(coach.system)
     result = simulate(coach.system, y0, duration, method="DOP853", rtol=1e-10, atol=1e-12,
-                      output_interval=OUTPUT_INTERVAL)  # fmt: skip
+                      output_interval=OUTPUT_INTERVAL, events=[check.event])  # fmt: skip
     t, shift = result.t, leading_shift(coach, result)
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)

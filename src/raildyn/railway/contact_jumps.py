@@ -46,7 +46,22 @@ elastic element, the largest of ``g_k = max(FOLD_RATIO - B_k / A_k, d_k / MERGE_
   point, exceeds :data:`MERGE_DEPTH`: the barrier to the neighbouring basin is no longer
   resolved by the samples, and from then on the search would set the neighbour aside
   with the constrained basin and its elastic force would vanish (one sampled-gap scan,
-  ``_merged_depths``).
+  ``_merged_depths``). Both depths are read in the search's geometry (the rail straight
+  and level in the track's cross-section at the wheelset's centre) on the true
+  surfaces: the constrained point's own depth is the vertical gap's minimum refined with
+  the exact splines from its ``u_w``, not the gap the constraint holds (zero, or the
+  offset below). The two differ by the search's approximations: in a cant ramp each
+  rail is graded by ``g = h dphi/ds`` in the section's frame (``h`` its distance from the
+  centre line), and a wheel yawed by ``psi`` has its centre ``l0 sin(psi)`` off the
+  section, so the search places the point ``l0 psi g + r0 g^2 / 2`` off the rail (1.0 um
+  for the coach's leading wheelset 9 m into a 40 m ramp of 50 mm at 2.3 mrad: the size of
+  :data:`MERGE_DEPTH`); with an offset ``delta0`` the constraint's point (the equal-slope
+  point of the wheel's parallel surface) lies off the true surfaces' minimum (1.1 um
+  higher, 0.5 mm along the profile at the coach's flange root, ``delta0`` = 97 um). Read
+  from the constraint's gap, each was taken for a merged basin and stopped the coach's
+  tight-curve run (``docs/flange_contact.md``). A jump whose seat returns to the old point
+  (the margin and the search disagreeing on the basin) raises :class:`ContactJumpError`
+  rather than recurring at the same time.
 
 Both are compiled and evaluated over a whole block of steps of the compiled step loop at
 once (``Event.batch``).
@@ -92,7 +107,15 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from raildyn.contact.geometry import _U_R, _U_W, sampled_gaps
+from raildyn.contact.geometry import (
+    _GAP,
+    _NFIELD,
+    _U_R,
+    _U_W,
+    _fill_point,
+    _refine,
+    sampled_gaps,
+)
 from raildyn.errors import ContactError, ParameterError
 from raildyn.integrate.events import Event
 from raildyn.integrate.projection import (
@@ -109,8 +132,9 @@ FOLD_RATIO = CONFORMAL_RATIO
 MERGE_DEPTH = 1.0e-6
 """Depth (m) below the constrained point of the lowest sample of its basin at which the
 basin counts as merged with a neighbour (the barrier between them no longer resolved by
-the search's samples): 1 um, a hundred times the samples' error at a proper basin (the
-linear interpolation of the rail table, about 1e-8 m)."""
+the search's samples): 1 um, well above the samples' error at a proper basin (the
+linear interpolation of the rail table, 1e-8 to 6e-8 m: 59 nm on the S1002 / UIC60 1:40
+tread), both read in the search's geometry (``_merged_depths``)."""
 
 JUMP_CLEARANCE = 1.0e-4
 """Largest normal gap (m) of the point a folding contact jumps to: 0.1 mm, the order of
@@ -188,20 +212,38 @@ def _curvature_ratio(u_w, u_r, wb, wc, r0, rb, rc):
 
 
 @numba.njit(cache=True)
-def _merged_depths(ys, pose, side, column_u, wheel, offset):
+def _merged_depths(ys, pose, side, column_u, splines):
     """Depth (m) of the lowest sample of a constrained point's gap basin below that
     point, at each state of ``ys`` (m, n) (the search's basin,
     :func:`raildyn.railway.flange_contact._basin`); ``pose`` and ``side`` as in
-    :func:`raildyn.railway.penetration._depths`, ``column_u`` the index of ``u_w``.
+    :func:`raildyn.railway.penetration._depths`, ``column_u`` the index of ``u_w`` (``u_r``
+    two further), ``splines = (wb, wc, rb, rc, lateral_offset, vertical_offset, cos(cant),
+    sin(cant))`` the wheel and rail profiles and the rail's placement
+    (:func:`raildyn.contact.geometry.side_arrays`).
 
-    With a normal offset ``offset`` (m) the point itself lies that far below the rail
-    along the wheel normal, ``offset / cos(theta)`` vertically (``theta`` the normal's
-    angle to the track's vertical: ``cos(theta) = (cos(roll) + sigma sin(roll) f_w') /
-    sqrt(1 + f_w'^2)`` with the slope ``f_w'`` of the wheel profile ``wheel = (breaks,
-    coefficients)`` at ``u_w``), which is subtracted."""
+    Both depths are read in the search's geometry (the rail straight and level in the
+    track's cross-section at the wheelset's centre) and on the true surfaces: the
+    point's own depth is the minimum of the vertical gap refined with the exact splines
+    from the sample nearest its ``u_w`` (:func:`raildyn.contact.geometry._refine`; the
+    point itself if there is none), not the gap the constraint holds (zero, or
+    ``-delta0`` along the normal with a normal offset). Two approximations separate them:
+
+    * the search's section: in a cant ramp the rail under a yawed wheel's centre,
+      ``l0 sin(psi)`` off the section, is higher or lower by ``l0 psi h dphi/ds`` (``h``
+      the rail's distance from the centre line, ``dphi/ds`` the cant gradient), 1.0 um
+      for the coach's leading wheelset 9 m into a 40 m ramp of 50 mm;
+    * the offset: the constraint holds the wheel's parallel surface at depth ``delta0``
+      on the rail, whose equal-slope point lies off the vertical gap's minimum of the
+      true surfaces where the lateral curvatures differ (0.5 mm along the profile and
+      1.1 um higher at the coach's flange root, ``delta0`` = 97 um, contact angle 29 deg).
+
+    Read from the constraint's gap, either was taken for a merged basin
+    (``docs/flange_contact.md``)."""
     wheelset_start, rail_start, rail_reference, irregularity, along = pose
     gaps, guesses, sigma = side[0], side[1], side[2]
     tape, r0, ug, fg, f1g, eta_t, z_t, u_t = side[3:]
+    wb, wc, rb, rc, lat_off, vert_off, cc, sc = splines
+    row = np.empty(_NFIELD)
     out = np.empty(ys.shape[0])
     for i in range(ys.shape[0]):
         lateral, height, roll, yaw = _wheel_pose(ys[i], wheelset_start, rail_start,
@@ -209,11 +251,17 @@ def _merged_depths(ys, pose, side, column_u, wheel, offset):
         cr, sr, cy, sy = math.cos(roll), math.sin(roll), math.cos(yaw), math.sin(yaw)
         sampled_gaps(gaps, guesses, sigma, lateral, height, cr, sr, cy, sy, tape, r0, ug, fg,
                      f1g, eta_t, z_t, u_t)  # fmt: skip
-        lo, hi = _basin(gaps, ug, ys[i, column_u])
-        out[i] = -np.min(gaps[lo : hi + 1])
-        if offset != 0.0:
-            _, f1, _, _ = evaluate(wheel[0], wheel[1], ys[i, column_u])
-            out[i] -= offset * math.sqrt(1.0 + f1 * f1) / (cr + sigma * sr * f1)
+        u_c, u_r = ys[i, column_u], ys[i, column_u + 2]
+        lo, hi = _basin(gaps, ug, u_c)
+        # the point's own minimum of the vertical gap, refined from the sample nearest it
+        j = min(max(np.searchsorted(ug, u_c), 1), ug.size - 2)
+        u_own, u_r_own, ok = _refine(j, ug, sigma, lateral, height, cr, sr, cy, sy, tape, r0,
+                                     wb, wc, rb, rc, lat_off, vert_off, cc, sc, u_r)  # fmt: skip
+        if not ok:  # no equal-slope point near it: the point itself
+            u_own, u_r_own = u_c, u_r
+        _fill_point(row, u_own, sigma, lateral, height, cr, sr, cy, sy, tape, r0, wb, wc, rb,
+                    rc, lat_off, vert_off, cc, sc, u_r_own)  # fmt: skip
+        out[i] = row[_GAP] - np.min(gaps[lo : hi + 1])
     return out
 
 
@@ -280,7 +328,9 @@ class ContactJumpCheck:
         pose = (system.coordinate_slice(constraint.bodies[0]).start, rail_start,
                 rail.body_coordinates(), rail.table(), start + 2)  # fmt: skip
         work = np.empty((2, ug.size))
-        return pose, (work[0], work[1], sigma, tape, r0, ug, fg, f1g, eta_t, z_t, u_t), start + 1
+        splines = tuple(side[3:5]) + tuple(side[8:14])  # wb, wc; rb, rc and the placement
+        return (pose, (work[0], work[1], sigma, tape, r0, ug, fg, f1g, eta_t, z_t, u_t),
+                start + 1, splines)  # fmt: skip
 
     def margins(self, ys: np.ndarray) -> np.ndarray:
         """Per watched contact (columns), at each state of ``ys`` (m, n): ``g_k``, positive
@@ -289,8 +339,7 @@ class ContactJumpCheck:
         out = np.empty((ys.shape[0], len(self.contacts)))
         for k, (data, basin) in enumerate(zip(self._data, self._basins, strict=True)):
             fold = FOLD_RATIO - _ratios(ys, *data)
-            offset = self.contacts[k].normal_offset
-            merged = _merged_depths(ys, *basin, (data[2], data[3]), offset) / MERGE_DEPTH - 1.0
+            merged = _merged_depths(ys, *basin) / MERGE_DEPTH - 1.0
             out[:, k] = np.maximum(fold, merged)
         return out
 
@@ -358,6 +407,14 @@ class ContactJumpCheck:
             s[surface] = seated
         else:  # clear of the rail: the wheel drops onto the point
             offset = 0.0
+        if abs(seated[1] - old[1]) < BASIN_CLEARANCE and offset >= 0.0:
+            # the target is the constrained point itself seen in the search's geometry:
+            # re-seeding would leave the state as it is, and the event would recur at once
+            raise ContactJumpError(
+                f"the jump of {constraint.name} at t = {t:.6g} s seats back on its own point "
+                f"(u_w = {old[1] * 1e3:.4g} mm, target {target[_U_W] * 1e3:.4g} mm): the jump "
+                f"check's margin and the search disagree on that point's basin"
+            )
         self.set_offset(constraint, offset)
         if offset == 0.0:
             q, s = project_positions_mass_weighted(system, q, s, t)

@@ -54,7 +54,13 @@ centre (the constrained point's ``x`` starts that search), relative to the rail 
 placement (widening and irregularities subtracted). The rigid-geometry search takes the
 rail straight along the local tangent over the contact's longitudinal lead ``X``
 (millimetres): the rail's curve is left out to ``kappa X^2 / 2``, below 1e-7 m for
-``X = 5 mm`` at ``R = 150 m``. The point maps back as ``r_w + A_t (X, Y - y, Z - z)``,
+``X = 5 mm`` at ``R = 150 m``. In a cant ramp the rail is also taken level in the
+section, although in the section's frame each rail is graded by ``g = h dphi/ds`` (``h``
+its distance from the centre line, ``dphi/ds`` the cant gradient): a wheel yawed by
+``psi``, its centre ``l0 sin(psi)`` off the section, is placed ``l0 psi g + r0 g^2 / 2``
+too far from (or into) its rail, about 1.5 um at the most in the coach's 40 m ramp of
+50 mm (``g = 6.3e-4``; ``tests/unit/railway/test_contact_jumps_transition.py``), against
+a flange approach of tens of micrometres. The point maps back as ``r_w + A_t (X, Y - y, Z - z)``,
 and its material velocities follow from the bodies' motion at that inertial point. The
 contact point itself (its ``t1`` velocity, for the reference speed of the creepages)
 travels with the wheelset along the track: ``s_dot (1 - kappa h)`` for a point at

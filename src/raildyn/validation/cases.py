@@ -925,6 +925,18 @@ def case_coach_curving(out: Path, settings: Settings) -> CaseResult:
     return case
 
 
+def case_coach_tight_curve(out: Path, settings: Settings) -> CaseResult:
+    """The Manchester coach with flange contact through a tight curve at low speed
+    (:mod:`raildyn.validation.coach_flange_curving`)."""
+    from raildyn.validation.coach_flange_curving import tight_curve_quantities
+
+    case = CaseResult("coach_tight_curve", "Manchester coach in a 250 m curve: flange contact")
+    values, case.simulated_time = tight_curve_quantities()
+    for name, (value, unit, note) in values.items():
+        case.quantities[name] = Quantity(value, unit, note)
+    return case
+
+
 CASES: dict[str, Callable[[Path, Settings], CaseResult]] = {
     "conicity": case_conicity,
     "linear": case_linear,
@@ -942,6 +954,7 @@ CASES: dict[str, Callable[[Path, Settings], CaseResult]] = {
     "curving": case_curving,
     "coach": lambda out, settings: _coach_case(out, settings),
     "coach_curving": case_coach_curving,
+    "coach_tight_curve": case_coach_tight_curve,
     "flange": lambda out, settings: case_flange(out, settings),  # defined below
     "coach_tfr": lambda out, settings: _coach_tfr_case(out, settings),
 }

@@ -11,9 +11,13 @@ equilibrium laid onto the curve (:meth:`raildyn.vehicle.build.Vehicle.curving_st
 * :data:`LARGE_CURVE`: ``R = 1500 m``, cant 150 mm, at the balance speed
   ``V_b = sqrt(g R tan(phi))`` (``sin(phi) = h / s``, ``s = 1.5 m``) and 20 % above it;
 * :data:`TIGHT_CURVE`: ``R = 250 m``, cant 50 mm, gauge widening 10 mm, at 12 m/s,
-  entered over a 40 m transition, meant to put the leading wheelset of each bogie
-  against the outer (right) rail. It does not get there yet: the run stops at 1.16 s in
-  the transition with a contact-jump error (``docs/vehicle.md``).
+  entered over a 40 m transition, which puts the leading wheelset of each bogie against
+  the outer (right) rail (``raildyn validate --case coach_tight_curve``, keys
+  ``coach_tight_curve_*``: :func:`tight_curve_quantities`). It used to stop at 1.16 s
+  in the transition with a contact-jump error: the jump check's merged-depth margin
+  compared the search's geometry with the constraint's, which differ by about 1 um in
+  a cant ramp and at a flange root with a normal offset
+  (:mod:`raildyn.railway.contact_jumps`, ``docs/flange_contact.md``).
 
 Per wheelset the forces of the rails on it, in the track frame at its station, tread
 (the constraint's multipliers and creep forces) and flange (the elastic element) summed
@@ -26,7 +30,11 @@ checked (:func:`curve_run`): the vehicle's total lateral force in the track plan
 against ``m (V^2 / R cos(phi) - g sin(phi))``
 (:func:`raildyn.vehicle.curving.unbalanced_lateral_force`), zero at the balance speed
 within the creep forces of curving; in the tight curve the leading outer wheel in flange
-contact with a positive angle of attack and ``Y/Q`` below Nadal's limit.
+contact with a positive angle of attack and ``Y/Q`` below Nadal's limit, ``|sum Y|``
+below Prud'homme's, and the leading wheelsets' angle of attack against a rigid bogie's
+geometric bounds, ``a / R`` on the chord and ``2 a / R`` with the trailing wheelset
+radial (:data:`SEMI_WHEELBASE`; the primary yaw stiffness, 62.8 MN m/rad per wheelset,
+makes the bogie nearly rigid).
 """
 
 from __future__ import annotations
@@ -90,6 +98,10 @@ LEAD_IN = 5.0
 """Distance (m) of the leading wheelset before the transition at the start."""
 FRONT = 10.78
 """Distance (m) of the coach's leading wheelset ahead of its centre."""
+SEMI_WHEELBASE = 1.28
+"""The coach bogie's semi-wheelbase ``a`` (m): a rigid bogie's leading wheelset meets a
+curve of radius ``R`` at ``a / R`` on the chord, ``2 a / R`` with its trailing wheelset
+radial (free curving)."""
 
 
 def _geometry(run: CurveRun):
@@ -202,13 +214,19 @@ def wheelset_forces(vehicle, t: float, y) -> dict[str, np.ndarray]:
 def curve_run(run: CurveRun, output_interval: float = 0.05) -> dict:
     """The coach through ``run``: the forces of :func:`wheelset_forces` averaged over the
     last ``run.average`` s, their extremes there, and the totals (module docstring)."""
+    vehicle = coach_on_curve(run)
+    simulated = simulate_with_jumps(vehicle, run.run_speed, run.duration, output_interval)
+    return summarise(run, vehicle, *simulated)
+
+
+def summarise(run: CurveRun, vehicle, t, y, jumps, status, cpu) -> dict:
+    """:func:`curve_run`'s result from the run ``(t, y, jumps, status, cpu)`` of
+    :func:`simulate_with_jumps` on ``vehicle``."""
     from raildyn.railway.flange_contact import nadal_limit
     from raildyn.vehicle.curving import unbalanced_lateral_force
     from raildyn.vehicle.outputs import prudhomme_limit
 
-    vehicle = coach_on_curve(run)
     speed = run.run_speed
-    t, y, jumps, status, cpu = simulate_with_jumps(vehicle, speed, run.duration, output_interval)
     late = np.flatnonzero(t >= t[-1] - run.average - 1e-9)
     samples = [wheelset_forces(vehicle, t[k], y[k]) for k in late]
     mean = {key: np.mean([s[key] for s in samples], axis=0) for key in samples[0]}
@@ -287,24 +305,6 @@ def describe(result: dict) -> str:
     return "\n".join(lines)
 
 
-if __name__ == "__main__":  # pragma: no cover - the reference runs, by hand
-    import sys
-
-    chosen = sys.argv[1:] or ["large", "large_fast", "tight"]
-    for candidate in (LARGE_CURVE, LARGE_CURVE_FAST, TIGHT_CURVE):
-        if candidate.name in chosen:
-            print(describe(curve_run(candidate)), flush=True)
-
-
-if __name__ == "__main__":  # pragma: no cover - the reference runs, by hand
-    import sys
-
-    chosen = sys.argv[1:] or ["large", "large_fast", "tight"]
-    for candidate in (LARGE_CURVE, LARGE_CURVE_FAST, TIGHT_CURVE):
-        if candidate.name in chosen:
-            print(describe(curve_run(candidate)), flush=True)
-
-
 def tight_curve_quantities(run: CurveRun = TIGHT_CURVE) -> tuple[dict, float]:
     """``({key: (value, unit, note)}, simulated_s)`` of the tight-curve run for
     ``raildyn validate --case coach_tight_curve`` (keys ``coach_tight_curve_*``)."""
@@ -332,5 +332,27 @@ def tight_curve_quantities(run: CurveRun = TIGHT_CURVE) -> tuple[dict, float]:
         "coach_tight_curve_expected_lateral_force_n": (
             result["expected_total"], "N", "m (V^2/R cos phi - g sin phi)"),
         "coach_tight_curve_contact_jumps": (float(result["jumps"]), "-", "jumps and transfers"),
+        "coach_tight_curve_trailing_attack_rad": (
+            float(result["attack"][1]), "rad", "wheelset_2, the front bogie's trailing; " + note),
+        "coach_tight_curve_rear_leading_attack_rad": (
+            float(result["attack"][2]), "rad", "wheelset_3, the rear bogie's leading; " + note),
+        "coach_tight_curve_attack_chordal_rad": (
+            SEMI_WHEELBASE / run.radius, "rad", "a / R: a rigid bogie on the chord"),
+        "coach_tight_curve_attack_free_rad": (
+            2.0 * SEMI_WHEELBASE / run.radius, "rad",
+            "2 a / R: a rigid bogie with its trailing wheelset radial"),
+        "coach_tight_curve_peak_yq": (float(np.max(result["Y_over_Q_peak"])), "-",
+                                      "largest Y/Q of any wheel over the last second"),
+        "coach_tight_curve_completed": (result["status"] == "completed", "-", note),
+        "coach_tight_curve_simulated_s": (result["simulated_s"], "s", note),
     }  # fmt: skip
     return values, result["simulated_s"]
+
+
+if __name__ == "__main__":  # pragma: no cover - the reference runs, by hand
+    import sys
+
+    chosen = sys.argv[1:] or ["large", "large_fast", "tight"]
+    for candidate in (LARGE_CURVE, LARGE_CURVE_FAST, TIGHT_CURVE):
+        if candidate.name in chosen:
+            print(describe(curve_run(candidate)), flush=True)

@@ -46,12 +46,18 @@ def growth_rate(time, lateral, start: float) -> float | None:
 
 
 def nonlinear_growth_rate(
-    vehicle, speed: float, duration: float = 1.5, lateral_velocity: float = 1e-3, rtol: float = 1e-8
+    vehicle,
+    speed: float,
+    duration: float = 1.5,
+    lateral_velocity: float = 1e-3,
+    rtol: float = 1e-8,
+    method: str = "DOP853",
 ):
     """``(growth rate (1/s), result)`` of the first wheelset's lateral motion after a kick.
 
     ``vehicle`` must be built with ``constant_speed = speed``; the rate is fitted over the
-    last two thirds of ``duration`` (s) (DOP853, ``atol = rtol * 1e-4``).
+    last two thirds of ``duration`` (s) (``method``, :func:`raildyn.integrate.solver.simulate`,
+    ``atol = rtol * 1e-4``).
     """
     from raildyn.integrate.solver import simulate
 
@@ -60,7 +66,7 @@ def nonlinear_growth_rate(
         vehicle.system,
         y0,
         duration,
-        method="DOP853",
+        method=method,
         rtol=rtol,
         atol=rtol * 1e-4,
         output_interval=0.002,

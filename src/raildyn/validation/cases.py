@@ -16,6 +16,7 @@ and which model it came from.
 
 from __future__ import annotations
 
+import functools
 import math
 import time as _time
 from collections.abc import Callable
@@ -55,6 +56,10 @@ class Settings:
     #: 15 times below the smallest one of the bracket (docs/performance.md).
     bisection_rtol: float = 2e-5
     bisection_output_interval: float = 0.01
+    #: Integrator of the other runs of :func:`raildyn.simulate` (at its default rtol 1e-6,
+    #: atol 1e-9): ``"auto"`` takes LIEX4 in the compiled step loop; the validated numbers
+    #: are DOP853's to within the integration tolerance (docs/validation.md, "Timing").
+    method: str = "auto"
 
 
 FULL = Settings("full", 8.0, 6.0, True, 0.0, 12.0, "inertial", 8.0, 0.5, 0.25)
@@ -83,6 +88,10 @@ class CaseResult:
     simulated_time: float = 0.0
     error: str = ""
     notes: list[str] = field(default_factory=list)
+    #: CPU time (s) of the process that ran the case, and how many numba kernels it had
+    #: to compile for it (0 with a warm cache; :mod:`raildyn.validation.parallel`).
+    cpu_time: float = 0.0
+    kernels_compiled: int = 0
 
     @property
     def real_time_factor(self) -> float | None:
@@ -100,10 +109,13 @@ def _model():
     return wheelset_in_bogie()
 
 
-def _simulate(model, scenario, t_end: float, settings: Settings):
+def _simulate(model, scenario, t_end: float, settings: Settings, method: str | None = None):
     from raildyn.simulation import simulate
 
-    return simulate(model, scenario, t_end, output_interval=settings.output_interval)
+    return simulate(
+        model, scenario, t_end, output_interval=settings.output_interval,
+        method=method or settings.method,
+    )  # fmt: skip
 
 
 def _until_flange_contact(model, scenario, t_end: float, settings: Settings):
@@ -147,10 +159,19 @@ def _plot(series: list[tuple[Any, str, str, str | None]], x: str, ylabel: str, o
     return save_figure(figure, out)
 
 
+@functools.cache
+def _reference_table():
+    """The reference pair's contact table (and its note), built once per process: the
+    conicity, the TFR runs and the linear cross-check all use it."""
+    from raildyn.studies import compare
+
+    return compare.reference_table()
+
+
 def _tfr_model():
     from raildyn.studies import compare
 
-    table, note = compare.reference_table()
+    table, note = _reference_table()
     return compare.tfr_model_for(compare.load_case("v15"), table), table, note
 
 
@@ -390,16 +411,20 @@ def case_traction_braking(out: Path, settings: Settings) -> CaseResult:
 
     case = CaseResult("traction_braking", "Traction and braking at 5000 N m")
     model = _model()
+    # DOP853, not Settings.method: LIEX4 at the same rtol 1e-6 moves the fitted
+    # acceleration by 8e-5 m/s^2 (0.99558 against 0.99566), beyond the 1e-4 to which it
+    # matches the closed form at the contact radius (docs/validation.md, "Timing")
+    run = functools.partial(_simulate, settings=settings, method="DOP853")
     if settings.traction_braking_full_sequence:
         scenario = reference_traction_braking()
-        results = _simulate(model, scenario, 32.0, settings)
+        results = run(model, scenario, 32.0)
         traction = (1.0, 14.0)
         braking = (21.0, 31.0)
         runs = [results]
     else:
         t = settings.short_torque_t_end
-        results = _simulate(model, TorqueSequence(10.0, [(0.0, 5000.0)]), t, settings)
-        brake = _simulate(model, TorqueSequence(25.0, [(0.0, -5000.0)]), t, settings)
+        results = run(model, TorqueSequence(10.0, [(0.0, 5000.0)]), t)
+        brake = run(model, TorqueSequence(25.0, [(0.0, -5000.0)]), t)
         traction = (0.5, t)
         braking = (0.5, t)
         runs = [results, brake]
@@ -637,7 +662,7 @@ def _variable_speed_run(initial_speed, torque, field, settings):
     flange = flange_contact_event(scenario.configure(model), bump)
     return simulate(
         model, scenario, settings.variable_speed_t_end,
-        output_interval=settings.output_interval, events=[flange],
+        output_interval=settings.output_interval, events=[flange], method=settings.method,
     )  # fmt: skip
 
 
@@ -670,7 +695,6 @@ def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, set
     where the hunting envelope turns, and where the linear model predicts it."""
     from raildyn.scenarios.summaries import envelope_growth_against_speed
     from raildyn.simulation import events_of
-    from raildyn.studies import linear
 
     case = CaseResult(name, title)
     amplitude, at, length = VARIABLE_SPEED_BUMP
@@ -681,8 +705,7 @@ def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, set
     turns = [(v, kind) for v, kind in growth.turning_speeds if kind == turn_kind]
     ending = [f"{n} at {t:.3f} s" for n, t in events_of(results)] or ["the end time"]
     speed_end = float(results.series("forward_speed")[-1])
-    constant = wheelset_in_bogie_constant()
-    vc, _ = linear.critical_speed(constant, (18.0, 30.0), grid=7)
+    vc = _onset_without_torque()
     if field == 0.0:
         working = creep_torque(torque)
         before = 0.0
@@ -746,6 +769,15 @@ def _variable_speed(name, title, initial_speed, torque, key, turn_kind, out, set
         results, growth, vc, out / f"{name}.png", title, curves[0], predicted
     ))  # fmt: skip
     return case
+
+
+@functools.cache
+def _onset_without_torque() -> float | None:
+    """The reference model's linear critical speed without torque in 18-30 m/s (m/s),
+    as the variable-speed cases quote it: computed once per process, not once a case."""
+    from raildyn.studies import linear
+
+    return linear.critical_speed(wheelset_in_bogie_constant(), (18.0, 30.0), grid=7)[0]
 
 
 def wheelset_in_bogie_constant():
@@ -1068,12 +1100,13 @@ def case_flange(out: Path, settings: Settings) -> CaseResult:
 
 def run_case(name: str, out: Path, settings: Settings) -> CaseResult:
     """Run one case, timing it; a failure is recorded in ``error``, not raised."""
-    start = _time.perf_counter()
+    start, cpu = _time.perf_counter(), _time.process_time()
     try:
         case = CASES[name](out, settings)
     except (RaildynError, ValueError, np.linalg.LinAlgError) as exc:
         case = CaseResult(name, name, error=f"{type(exc).__name__}: {exc}")
     case.wall_time = _time.perf_counter() - start
+    case.cpu_time = _time.process_time() - cpu
     return case
 
 
@@ -1089,7 +1122,7 @@ def run_all(out: Path, settings: Settings, only=None, progress=None) -> list[Cas
         if progress is not None:
             rtf = case.real_time_factor
             progress(
-                f"case {name}: {case.wall_time:.1f} s wall"
+                f"case {name}: {case.wall_time:.1f} s wall, {case.cpu_time:.1f} s CPU"
                 + (f", real-time factor {rtf:.2f}" if rtf is not None else "")
                 + (f", FAILED: {case.error}" if case.error else "")
             )

@@ -185,13 +185,19 @@ def _critical_speed(case: CoachFindings) -> None:
 RUN_SPEED = 100.0
 
 
-def _growth(creep: str, speed: float):
+def _growth(creep: str, speed: float, linear_rate: bool = True):
+    """``(nonlinear rate, linear rate or None, run)`` at ``speed``; ``linear_rate=False``
+    skips the linearisation (the Brent search needs only the run)."""
     from raildyn.studies import linear
     from raildyn.studies.vehicle_runs import nonlinear_growth_rate
     from raildyn.vehicle import build_vehicle, manchester_coach
 
     coach = build_vehicle(manchester_coach(creep_model=creep), constant_speed=speed)
-    rate, result = nonlinear_growth_rate(coach, speed)
+    # LIEX4 in the compiled step loop at the same rtol 1e-8: the rates of DOP853 to 1e-6
+    # relative at a third of its CPU time (docs/validation.md, "Timing")
+    rate, result = nonlinear_growth_rate(coach, speed, method="auto")
+    if not linear_rate:
+        return rate, None, result
     modes = linear.modes(coach)
     return rate, float(modes.eigenvalues[modes.hunting()].real), result
 
@@ -214,7 +220,7 @@ def _nonlinear(case: CoachFindings, onset: bool) -> None:
     if onset:
 
         def rate_at(speed):
-            return _growth("polach", speed)[0]
+            return _growth("polach", speed, linear_rate=False)[0]
 
         vc = brentq(rate_at, 90.0, 110.0, xtol=0.25)
         case.quantities["coach_critical_speed_nonlinear_small_amplitude_polach_ms"] = Quantity(

@@ -42,6 +42,12 @@ CLIMB_RAMP = 4.0
 """Duration (s) of the climbing run's linear force ramp."""
 
 
+METHOD = "auto"
+"""Integrator of the limit-cycle, ramp and skid runs (:func:`raildyn.simulate`, rtol
+1e-6): LIEX4 in the compiled step loop, the figures of DOP853 to the integration
+tolerance at a third of its CPU time (docs/validation.md, "Timing")."""
+
+
 def _model(**changes):
     from raildyn.railway.vehicles import wheelset_in_bogie
 
@@ -54,7 +60,7 @@ def limit_cycle(t_end: float, output_interval: float):
     from raildyn.simulation import simulate
 
     scenario = ConstantSpeed(SPEED, reference_disturbance())
-    return simulate(_model(), scenario, t_end, output_interval=output_interval)
+    return simulate(_model(), scenario, t_end, output_interval=output_interval, method=METHOD)
 
 
 def amplitude(results, window: float = 2.0) -> float:
@@ -72,7 +78,7 @@ def skid(friction: float, t_end: float, output_interval: float):
     from raildyn.simulation import simulate
 
     scenario = HeavyBraking(friction=friction, disturbance=reference_disturbance())
-    return simulate(_model(), scenario, t_end, output_interval=output_interval)
+    return simulate(_model(), scenario, t_end, output_interval=output_interval, method=METHOD)
 
 
 def ramp_down(hold: float, deceleration: float, final_speed: float, output_interval: float):
@@ -89,7 +95,7 @@ def ramp_down(hold: float, deceleration: float, final_speed: float, output_inter
     points = [(0.0, 0.0), (hold, 0.0), (hold + 0.01, -torque)]
     scenario = TorqueSequence(SPEED, points, disturbance=reference_disturbance())
     t_end = hold + (SPEED - final_speed) / deceleration
-    return simulate(model, scenario, t_end, output_interval=output_interval), hold
+    return simulate(model, scenario, t_end, output_interval=output_interval, method=METHOD), hold
 
 
 def limit_cycle_end(time, speed, lateral, hold: float, fraction: float = 0.9):

@@ -54,7 +54,9 @@ def _run(vehicle, speed, duration, output_interval=0.05):
 
     y0 = vehicle.initial_state(speed)
     clock = time.process_time()
-    result = simulate(vehicle.system, y0, duration, output_interval=output_interval)
+    # LIEX4 in the compiled step loop ("auto"), rtol 1e-6: DOP853's forces to the
+    # integration tolerance at a third of its CPU time (docs/validation.md, "Timing")
+    result = simulate(vehicle.system, y0, duration, output_interval=output_interval, method="auto")
     return result, time.process_time() - clock
 
 

@@ -37,7 +37,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from raildyn.errors import ParameterError
-from raildyn.validation.cases import CASES, CaseResult, Settings, run_all, run_case
+from raildyn.validation import cases as _cases
+from raildyn.validation.cases import CaseResult, Settings, run_all, run_case
 
 #: Wall time (s) of each case of the full setting, one quiet core, measured on this
 #: machine (docs/validation.md); only the order in which the cases start depends on it.
@@ -146,7 +147,8 @@ def run_cases(
     ``workers``: local processes (default the machine's cores; 1: serially in this
     process). ``scheduler``: see the module docstring.
     """
-    names = list(CASES) if not only else [n for n in CASES if n in set(only)]
+    registry = _cases.CASES  # looked up at the call: tests replace it
+    names = list(registry) if not only else [n for n in registry if n in set(only)]
     local = scheduler is None or scheduler in LOCAL_SCHEDULERS
     if not local and not _is_cluster(scheduler):
         raise ParameterError(

@@ -24,7 +24,6 @@ def test_a_failing_task_is_recorded_and_the_others_run(monkeypatch, tmp_path):
     # "threads": the Dask path (keys, callbacks, collection) in this process, so that the
     # monkeypatched cases are the ones that run.
     monkeypatch.setattr(cases, "CASES", {"broken": _broken, "fake": _fake})
-    monkeypatch.setattr(parallel, "CASES", cases.CASES)
     said = []
     found = parallel.run_cases(tmp_path, cases.QUICK, progress=said.append, scheduler="threads")
     assert [c.name for c in found] == ["broken", "fake"]

@@ -66,8 +66,10 @@ def _run(vehicle, speed, duration, output_interval=0.05):
     y0 = vehicle.initial_state(speed)
     check = penetration_check(vehicle.system)
     clock = time.process_time()
+    # LIEX4 in the compiled step loop ("auto"), rtol 1e-6: DOP853's forces to the
+    # integration tolerance at a third of its CPU time (docs/validation.md, "Timing")
     result = simulate(vehicle.system, y0, duration, output_interval=output_interval,
-                      events=[check.event])  # fmt: skip
+                      method="auto", events=[check.event])  # fmt: skip
     return result, time.process_time() - clock
 
 

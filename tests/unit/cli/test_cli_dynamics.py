@@ -154,7 +154,11 @@ def test_run_sigint_in_a_real_process(tmp_path):
     import time
 
     case = tmp_path / "case.toml"
-    case.write_text(SCENARIO.replace("t_end = 0.1", "t_end = 60.0"))
+    # Far longer than the test waits, so the interrupt (1 s after the first chunk) always
+    # comes while it integrates. The 60 s run used before exited 0 in some loaded
+    # full-suite runs (not reproduced alone; whether it had ended first is not shown).
+    long_run = SCENARIO.replace("t_end = 0.1", "t_end = 3600.0")
+    case.write_text(long_run.replace("output_interval = 0.01", "output_interval = 0.1"))
     command = [sys.executable, "-c", "from raildyn.cli import main; main()", "run", str(case)]
     process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     assert process.stderr.readline().startswith("running ")
@@ -166,7 +170,7 @@ def test_run_sigint_in_a_real_process(tmp_path):
     assert process.returncode == 130, err
     results = Results.from_netcdf(tmp_path / "results" / "results.nc")
     assert results.partial and results.failure.cause == "interrupted"
-    assert 0.0 < results.time[-1] < 60.0
+    assert 0.0 < results.time[-1] < 3600.0
 
 
 def test_run_torque_sequence_prints_the_phases(tmp_path):

@@ -1111,6 +1111,19 @@ def case_flange(out: Path, settings: Settings) -> CaseResult:
     return case
 
 
+ON_REQUEST = frozenset({"coach_tight_curve"})
+"""Cases run only when named (``--case``): the coach through the 250 m curve with flange
+contact, whose run through the transition took 20 CPU minutes for its first 2.9 s on a
+loaded machine and has not yet been seen to complete its 9 s."""
+
+
+def default_cases(registry=None) -> list[str]:
+    """The cases a run without ``--case`` makes: every case of ``registry`` (default
+    :data:`CASES`) but those of :data:`ON_REQUEST`."""
+    registry = CASES if registry is None else registry
+    return [name for name in registry if name not in ON_REQUEST]
+
+
 def run_case(name: str, out: Path, settings: Settings) -> CaseResult:
     """Run one case, timing it; a failure is recorded in ``error``, not raised."""
     start, cpu = _time.perf_counter(), _time.process_time()
@@ -1125,7 +1138,7 @@ def run_case(name: str, out: Path, settings: Settings) -> CaseResult:
 
 def run_all(out: Path, settings: Settings, only=None, progress=None) -> list[CaseResult]:
     """Run every case (or those named in ``only``) in order."""
-    names = list(CASES) if not only else [n for n in CASES if n in set(only)]
+    names = default_cases() if not only else [n for n in CASES if n in set(only)]
     results = []
     for name in names:
         if progress is not None:

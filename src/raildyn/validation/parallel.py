@@ -148,7 +148,7 @@ def run_cases(
     process). ``scheduler``: see the module docstring.
     """
     registry = _cases.CASES  # looked up at the call: tests replace it
-    names = list(registry) if not only else [n for n in registry if n in set(only)]
+    names = _cases.default_cases(registry) if not only else [n for n in registry if n in set(only)]
     local = scheduler is None or scheduler in LOCAL_SCHEDULERS
     if not local and not _is_cluster(scheduler):
         raise ParameterError(

@@ -58,3 +58,11 @@ def test_bad_scheduler_and_workers_are_named():
         parallel.run_cases(None, cases.QUICK, scheduler="nowhere")
     with pytest.raises(ParameterError, match="workers"):
         parallel.run_cases(None, cases.QUICK, workers=0)
+
+
+def test_the_tight_curve_runs_only_when_named():
+    from raildyn.validation import cases
+
+    assert "coach_tight_curve" in cases.CASES  # ``--case coach_tight_curve`` takes it
+    assert "coach_tight_curve" not in cases.default_cases()
+    assert set(cases.default_cases()) == set(cases.CASES) - cases.ON_REQUEST

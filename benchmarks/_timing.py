@@ -27,6 +27,22 @@ def per_call(function, repeats: int, batches: int = 5) -> float:
     return best
 
 
+def kernel_cpu_us(kernel, states, repeats: int = 20, batches: int = 5) -> float:
+    """CPU microseconds per call of ``kernel(t, y)`` over the ``(t, y)`` pairs of
+    ``states``: best of ``batches`` batches of ``repeats`` sweeps, after one warm-up
+    sweep (CPU time: the shared machine's other jobs do not count)."""
+    for t, y in states:
+        kernel(t, y)
+    best = float("inf")
+    for _ in range(batches):
+        start = time.process_time()
+        for _ in range(repeats):
+            for t, y in states:
+                kernel(t, y)
+        best = min(best, (time.process_time() - start) / (repeats * len(states)))
+    return best * 1e6
+
+
 def write_results(name: str, figures: dict) -> Path:
     """Write ``figures`` (with the machine's description) atomically to ``results/<name>.json``.
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bench_dynamics as bd
-from _timing import calibration_solve63_us, write_results
+from _timing import calibration_solve63_us, kernel_cpu_us, write_results
 
 from raildyn.integrate import extrapolation
 from raildyn.integrate.solver import simulate
@@ -170,24 +169,11 @@ def kernels_us() -> dict:
     }
     result = {}
     for name, kernel in kernels.items():
-        result[name] = _best_us(kernel, states)
-    result["stabilise_projecting"] = _best_us(
+        result[name] = kernel_cpu_us(kernel, states, repeats=20)
+    result["stabilise_projecting"] = kernel_cpu_us(
         lambda t, y: eng.stabilise_system(t, y, *s_args, 1e-10, 20, projected), off
     )
     return result
-
-
-def _best_us(kernel, states, repeats=20):
-    for t, y in states:
-        kernel(t, y)
-    best = np.inf
-    for _ in range(5):
-        start = time.process_time()
-        for _ in range(repeats):
-            for t, y in states:
-                kernel(t, y)
-        best = min(best, (time.process_time() - start) / (repeats * len(states)))
-    return best * 1e6
 
 
 def main(argv=None):

@@ -48,7 +48,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _timing import calibration_solve63_us, per_call, write_results
+from _timing import calibration_solve63_us, kernel_cpu_us, per_call, write_results
 
 from raildyn.integrate.solver import simulate
 from raildyn.railway import engine as eng
@@ -185,19 +185,6 @@ def error_of_peak(t, shift, reference) -> float:
     return float(np.max(error) / np.max(np.abs(shift_ref)))
 
 
-def _best_cpu_us(kernel, states, repeats=5):
-    for t, y in states:
-        kernel(t, y)
-    best = np.inf
-    for _ in range(5):
-        start = time.process_time()
-        for _ in range(repeats):
-            for t, y in states:
-                kernel(t, y)
-        best = min(best, (time.process_time() - start) / (repeats * len(states)))
-    return best * 1e6
-
-
 def kernel_costs(coach, speed) -> dict:
     """CPU us of the engine kernels the compiled loop calls, on states of a curve run."""
     system, evaluator = coach.system, coach.system.evaluator
@@ -229,7 +216,7 @@ def kernel_costs(coach, speed) -> dict:
             off,
         ),
     }
-    costs = {name: _best_cpu_us(kernel, st) for name, (kernel, st) in kernels.items()}
+    costs = {name: kernel_cpu_us(kernel, st, repeats=5) for name, (kernel, st) in kernels.items()}
     costs["interface_unknowns"] = int(evaluator.structure[4].size)
     return costs
 

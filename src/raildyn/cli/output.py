@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
@@ -10,6 +11,16 @@ from raildyn.errors import ParameterError
 
 #: Exit code of a command whose output folder cannot be used (a usage error).
 EXIT_BAD_FOLDER = 2
+
+#: The ``--scheduler`` option of the commands that run on Dask (sweep, validate).
+SchedulerOption = Annotated[
+    str,
+    typer.Option(
+        "--scheduler",
+        help="processes (default, local), threads, synchronous, or a Dask scheduler "
+        "address tcp://host:port.",
+    ),
+]
 
 
 def output_folder(out: Path, option: str = "--out") -> Path:

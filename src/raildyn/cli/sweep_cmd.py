@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
-from raildyn.cli.output import output_folder
+from raildyn.cli.output import SchedulerOption, output_folder
 from raildyn.errors import RaildynError
 
 
@@ -21,14 +21,7 @@ def sweep(
         float, typer.Option("--kink", help="Lateral kink amplitude (mm) at x = 20 m.")
     ] = 5.0,
     friction: Annotated[float, typer.Option("--friction", help="Friction coefficient.")] = 0.3,
-    scheduler: Annotated[
-        str,
-        typer.Option(
-            "--scheduler",
-            help="processes (default, local), threads, synchronous, or a Dask scheduler "
-            "address tcp://host:port.",
-        ),
-    ] = "processes",
+    scheduler: SchedulerOption = "processes",
     workers: Annotated[int, typer.Option("--workers", help="Local processes.")] = 0,
 ) -> None:
     """Hunting stability against speed of the reference case (one Dask task per speed)."""

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from raildyn.cli import app
-from raildyn.cli.output import output_folder
+from raildyn.cli.output import SchedulerOption, output_folder
 
 
 @app.command("validate")
@@ -28,14 +28,7 @@ def validate(
     serial: Annotated[
         bool, typer.Option("--serial", help="Run the cases one after the other in this process")
     ] = False,
-    scheduler: Annotated[
-        str,
-        typer.Option(
-            "--scheduler",
-            help="processes (default, local), threads, synchronous, or a Dask scheduler "
-            "address tcp://host:port.",
-        ),
-    ] = "processes",
+    scheduler: SchedulerOption = "processes",
 ) -> None:
     """Run the validation cases of the reference thesis and write the report.
 

@@ -29,13 +29,15 @@ STEADY_DISTANCE = 500.0
 the constant curve)."""
 
 
-def tfr_steady_curving(description, geometry, speed: float) -> dict[str, np.ndarray]:
+def tfr_steady_curving(description, geometry, speed: float, tables=None) -> dict:
     """``{"shift", "attack", "Y"}`` per wheelset (m, rad, N) of the TFR model of
     ``description`` in steady curving at ``speed`` (m/s) on ``geometry`` (a constant
-    curve), leading wheelset first."""
+    curve), leading wheelset first, and ``"tables"``: the TFR contact tables, which a
+    further call takes as ``tables`` instead of building them again from the geometry
+    (about 16 s of CPU for the coach)."""
     from raildyn.tfr.vehicle import tfr_vehicle
 
-    coach = tfr_vehicle(description, geometry)
+    coach = tfr_vehicle(description, geometry, tables=tables)
     q = coach.steady_state(speed, STEADY_DISTANCE)
     state = coach.initial_state(STEADY_DISTANCE)
     state[: coach.n_dof] = q
@@ -44,6 +46,7 @@ def tfr_steady_curving(description, geometry, speed: float) -> dict[str, np.ndar
         "shift": np.array([q[coach.index(w.name, "lateral")] for w in coach.wheelsets]),
         "attack": np.array([q[coach.index(w.name, "yaw")] for w in coach.wheelsets]),
         "Y": np.array([c.track_lateral_force for c in contacts]),
+        "tables": dict(coach.tables),
     }
 
 
@@ -53,9 +56,10 @@ def largest_relative_difference(value, reference) -> float:
     return float(np.max(np.abs(value - reference) / np.abs(reference)))
 
 
-def hunting_wavelengths(description, speed: float) -> tuple[float, float]:
+def hunting_wavelengths(description, speed: float, tables=None) -> tuple[float, float]:
     """``(inertial, TFR)`` wavelength (m) of the linear hunting mode of ``description``
-    at ``speed`` (m/s) on straight track, both with Kalker's linear creep law."""
+    at ``speed`` (m/s) on straight track, both with Kalker's linear creep law (``tables``:
+    the TFR contact tables, as :func:`tfr_steady_curving`)."""
     from raildyn.studies import linear
     from raildyn.tfr import linear as tfr_linear
     from raildyn.tfr.creep_laws import KalkerLinear
@@ -64,6 +68,6 @@ def hunting_wavelengths(description, speed: float) -> tuple[float, float]:
 
     kalker = description.with_changes(track=replace(description.track, creep_model="kalker_linear"))
     inertial = linear.modes(build_vehicle(kalker, constant_speed=speed))
-    tfr = tfr_linear.modes(tfr_vehicle(kalker, creep=KalkerLinear()), speed)
+    tfr = tfr_linear.modes(tfr_vehicle(kalker, creep=KalkerLinear(), tables=tables), speed)
     return (float(inertial.wavelength[inertial.hunting()]),
             float(tfr.wavelength[tfr.hunting()]))  # fmt: skip

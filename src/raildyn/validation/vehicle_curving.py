@@ -329,8 +329,10 @@ def _formulation_quantities(at: dict, above: dict) -> dict:
     geometry = _curve(COACH_RADIUS, COACH_CANT, COACH_CANT_BASE)
     tfr = "track-following"
     q = {}
+    tables = None  # built once from the profiles, then reused
     for label, run in (("balance", at), ("above", above)):
-        steady = fm.tfr_steady_curving(description, geometry, run["speed"])
+        steady = fm.tfr_steady_curving(description, geometry, run["speed"], tables)
+        tables = steady["tables"]
         where = (
             f"TFR steady state against the inertial run's end, {label} "
             f"({run['speed']:.2f} m/s); TFR (inertial) per wheelset, leading first: "
@@ -344,7 +346,7 @@ def _formulation_quantities(at: dict, above: dict) -> dict:
                 fm.largest_relative_difference(steady[key], run[key]), "-",
                 f"{where}{shown} {units}", tfr,
             )  # fmt: skip
-    inertial, tfr_wavelength = fm.hunting_wavelengths(description, HUNTING_SPEED)
+    inertial, tfr_wavelength = fm.hunting_wavelengths(description, HUNTING_SPEED, tables)
     note = f"linear hunting mode at {HUNTING_SPEED:g} m/s, Kalker linear, the coned stand-in"
     q["coach_stand_in_hunting_wavelength_m"] = (inertial, "m", note, "inertial frame")
     q["coach_stand_in_hunting_wavelength_tfr_m"] = (tfr_wavelength, "m", note, tfr)

@@ -155,12 +155,20 @@ def test_run_sigint_in_a_real_process(tmp_path):
 
     case = tmp_path / "case.toml"
     # Far longer than the test waits, so the interrupt (1 s after the first chunk) always
-    # comes while it integrates. The 60 s run used before exited 0 in some loaded
-    # full-suite runs (not reproduced alone; whether it had ended first is not shown).
+    # comes while it integrates.
     long_run = SCENARIO.replace("t_end = 0.1", "t_end = 3600.0")
     case.write_text(long_run.replace("output_interval = 0.01", "output_interval = 0.1"))
     command = [sys.executable, "-c", "from raildyn.cli import main; main()", "run", str(case)]
-    process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+
+    # The child starts with SIGINT at its default, as from a terminal. A shell starts a
+    # background job (``pytest &``) with SIGINT ignored; a child inheriting that gets no
+    # KeyboardInterrupt handler from Python. The likely cause of this test's failures in
+    # full-suite runs started in the background (exit 0, or a timeout); not proven.
+    def default_sigint():
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE,
+                               text=True, preexec_fn=default_sigint)  # fmt: skip
     assert process.stderr.readline().startswith("running ")
     # after the model build: the first chunk of the integration is done
     assert process.stderr.readline().startswith("integrating")

@@ -66,12 +66,13 @@ FRAME_FREE = [f for f in ELASTIC_FIELDS if f not in ("x", "y", "z")]
 """The element's output columns that do not depend on the inertial frame."""
 
 
-def _model(geometry, creep=True, compiled=True):
-    """The wheelset on ``geometry`` (``None``: straight along x): system, contacts."""
+def _seated_wheelset(geometry, station):
+    """``(wheelset, constraints, contacts)``: the reference wheelset in its static contact
+    at ``station`` (m) on ``geometry`` (``None``: straight along x)."""
     contacts = wheelset_contacts(
         reference_wheelset_profiles(), reference_track(), geometry=geometry
     )
-    q0, s0 = static_contact(contacts, 0.0, longitudinal_position=STATION)
+    q0, s0 = static_contact(contacts, 0.0, longitudinal_position=station)
     wheelset = RigidBody("wheelset", MASS, [720.0, 112.0, 720.0],
                          initial_position=q0[0:3], initial_orientation=q0[3:7])  # fmt: skip
     constraints = tuple(
@@ -79,6 +80,12 @@ def _model(geometry, creep=True, compiled=True):
                             name=f"{c.side.label}_contact")
         for k, c in enumerate(contacts)
     )  # fmt: skip
+    return wheelset, constraints, contacts
+
+
+def _model(geometry, creep=True, compiled=True):
+    """The wheelset on ``geometry`` (``None``: straight along x): system, contacts."""
+    wheelset, constraints, contacts = _seated_wheelset(geometry, STATION)
     system = MultibodySystem([wheelset], constraints, [Gravity(wheelset)])
     creep_forces = None
     if creep:
@@ -218,17 +225,7 @@ def _full_turn():
 
 def _pushed(lateral):
     geometry, station = _full_turn()
-    contacts = wheelset_contacts(
-        reference_wheelset_profiles(), reference_track(), geometry=geometry
-    )
-    q0, s0 = static_contact(contacts, 0.0, longitudinal_position=station)
-    wheelset = RigidBody("wheelset", MASS, [720.0, 112.0, 720.0],
-                         initial_position=q0[0:3], initial_orientation=q0[3:7])  # fmt: skip
-    constraints = tuple(
-        WheelRailConstraint(c, wheelset, None, initial_parameters=s0[4 * k : 4 * k + 4],
-                            name=f"{c.side.label}_contact")
-        for k, c in enumerate(contacts)
-    )  # fmt: skip
+    wheelset, constraints, contacts = _seated_wheelset(geometry, station)
     force = np.array([0.0, lateral, -AXLE_LOAD])  # horizontal push towards the outer rail
     applied = PointForce(wheelset, [0.0, 0.0, 0.0], force, name="push")
     system = MultibodySystem([wheelset], constraints, [Gravity(wheelset), applied])

@@ -105,10 +105,10 @@ def _speeds(track):
     return (0.0, balance, balance + 6.0)
 
 
-def _element_turn(vehicle, state):
-    """``sum_e f_e ((R_j^T R_i a)_z - a_z)`` (N): the normal components the suspension
-    forces gain or lose between bodies whose track frames are turned about the vertical
-    (the frames at different distances on a canted curve)."""
+def _static_element_forces(vehicle, state):
+    """``(u, poses, axial, axes, forces)``: the frames' displacements, the track frames at
+    the state's distance, the axial elements, their axes and their forces without damping
+    (N) at ``state``."""
     n = vehicle.n_dof
     q, s = state[:n], float(state[2 * n])
     u, _, _ = vehicle.full_displacements(q, state[n : 2 * n], vehicle._shifts(q, s))
@@ -116,7 +116,14 @@ def _element_turn(vehicle, state):
     axial = vehicle.axial
     ri0, rj0, axis0 = sus._positions(axial, vehicle.centres, u, poses)
     delta = np.einsum("na,na->n", axis0, rj0 - ri0) - vehicle._design["delta0"]
-    force = sus.axial_forces(axial, delta, np.zeros_like(delta))
+    return u, poses, axial, axis0, sus.axial_forces(axial, delta, np.zeros_like(delta))
+
+
+def _element_turn(vehicle, state):
+    """``sum_e f_e ((R_j^T R_i a)_z - a_z)`` (N): the normal components the suspension
+    forces gain or lose between bodies whose track frames are turned about the vertical
+    (the frames at different distances on a canted curve)."""
+    _, poses, axial, axis0, force = _static_element_forces(vehicle, state)
     on_j = np.einsum("nba,nb->na", poses.rotation[axial.frame_j], force[:, None] * axis0)
     return float(np.sum(on_j[:, 2] - force * axial.axis[:, 2]))
 
@@ -234,14 +241,7 @@ def _element_couples(vehicle, state) -> float:
     along ``a`` (the varying force at the design points, the preload at the rotated ones),
     so the pair is a couple that no body carries. The coach's secondary lateral springs,
     between the frame at 0.525 m and the body at 1.15 m, give most of it."""
-    n = vehicle.n_dof
-    q, s = state[:n], float(state[2 * n])
-    u, _, _ = vehicle.full_displacements(q, state[n : 2 * n], vehicle._shifts(q, s))
-    poses = vehicle.frames.at(s)
-    axial = vehicle.axial
-    ri0, rj0, axis0 = sus._positions(axial, vehicle.centres, u, poses)
-    delta = np.einsum("na,na->n", axis0, rj0 - ri0) - vehicle._design["delta0"]
-    force = sus.axial_forces(axial, delta, np.zeros_like(delta))
+    u, _, axial, _, force = _static_element_forces(vehicle, state)
     i, j = axial.frame_i, axial.frame_j
     lever = vehicle.centres[j] + axial.point_j - vehicle.centres[i] - axial.point_i
     turned = np.cross(u[j, 3:], axial.point_j) - np.cross(u[i, 3:], axial.point_i)
